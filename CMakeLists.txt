@@ -18,6 +18,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
 
 # toothprep::core - the header-only library: mesh, io, analysis, contact, planning, pose, simulation.
 add_library(toothprep_core INTERFACE)
@@ -26,7 +27,7 @@ set_target_properties(toothprep_core PROPERTIES EXPORT_NAME core)
 target_include_directories(toothprep_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(toothprep_core INTERFACE Eigen3::Eigen Threads::Threads)
+target_link_libraries(toothprep_core INTERFACE Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 target_compile_features(toothprep_core INTERFACE cxx_std_20)
 
 # Clipper (libpolyclipping) is compiled code in Debian; the offset in planning/ needs it.

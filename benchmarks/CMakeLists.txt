@@ -1,0 +1,10 @@
+# Google Benchmark suite: benchmarks/<name>_bench.cpp -> bench_<name>. Figures go to docs/performance.md.
+find_package(benchmark REQUIRED)
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src IN LISTS sources)
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "_bench$" "" name ${name})
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE toothprep::core toothprep::safety benchmark::benchmark toothprep_warnings)
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endforeach()
