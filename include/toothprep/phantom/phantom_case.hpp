@@ -2,7 +2,24 @@
 /// \file
 /// A full-crown preparation case with its ground truth, as `make_phantom` (phantom/make_phantom.hpp)
 /// generates it and as tests, the demo and users without data plan on it. All in millimetres.
+///
+/// Frames (see docs/phantom.md for the full geometry):
+/// - T, the tooth frame of the truth: z = insertion axis of the preparation (occlusal/incisal up),
+///   y = outward (out of the mouth: buccal for posterior, labial for anterior teeth), x = y × z
+///   mesiodistal (mesial neighbour at −x, distal neighbour at +x). Origin by the paper's rule:
+///   * molar, premolar: the **area centroid** of the finishing line's projection onto the XY plane of T
+///     (shoelace formula over the closed polygon `finishing_line_S` expressed in T, vertices in order),
+///     at z = the lowest z of the finishing line's vertices;
+///   * canine, incisor: the x, y of the **highest vertex** (largest z in T) of `prepared`, at z = the
+///     lowest z of the finishing line's vertices. The generator makes that vertex unique (the apex of
+///     a slightly domed incisal edge, at least 1e-3 mm above every other vertex).
+///   The case satisfies both rules exactly (to ~1e-12 mm) in T.
+/// - A, the arch frame of the neighbours and the cheek: A = T without tilt; with tilt, the tooth
+///   (prepared, unprepared, gingiva) is rotated against A (and so against the neighbours) about an axis
+///   in the XY plane through T's origin: X_AT = AngleAxis(tilt_deg, (cos β, sin β, 0)), β = tilt_axis_deg.
+/// - S, the scan frame: X_ST = options.X_ST exactly; X_SA = X_ST · X_TA.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -16,17 +33,39 @@ namespace toothprep::phantom {
 struct PhantomOptions {
   ToothKind kind = ToothKind::molar;
   std::uint64_t seed = 1;
-  double shoulder_width_mm = 1.0;
-  double convergence_deg = 10.0;          ///< total convergence angle of the axial walls
-  double interproximal_gap_mm = 0.2;      ///< at the contact with each neighbour
+  double shoulder_width_mm = 1.0;         ///< [0, 2]; 0 = knife-edge (no shoulder rows)
+  double convergence_deg = 10.0;          ///< total convergence angle of the axial walls, [0, 30]
+  double interproximal_gap_mm = 0.2;      ///< at the contact with each neighbour, [0, 3]
   bool neighbours = true;
   bool gingiva = true;
   bool cheek = false;                     ///< buccal mucosa surface on the outward side
-  double tilt_deg = 0.0;                  ///< tilt of the insertion axis against the neighbours
-  double undercut_deg = 0.0;              ///< >0: one axial wall leans outward by this much (a design defect)
-  double resolution_mm = 0.15;            ///< target edge length of the generated meshes
-  /// Tooth frame in the scan frame; identity = the tooth frame's axes at the scan origin.
+  double tilt_deg = 0.0;                  ///< tilt of the insertion axis against the neighbours, [0, 30]
+  double undercut_deg = 0.0;              ///< >0: the distal (+x) axial wall leans outward by this much, [0, 15]
+  double resolution_mm = 0.15;            ///< target edge length of the generated meshes, [0.005, 1]
+  /// Tooth frame T (the truth) in the scan frame. The case's X_ST equals it exactly.
   Isometry3<double> X_ST = Isometry3<double>::Identity();
+  /// Direction of the tilt axis in T's XY plane, degrees from +x towards +y. 90 (about y) tips the crown
+  /// towards a neighbour (mesiodistal tipping, the common clinical case); 0 tips it bucco-lingually.
+  double tilt_axis_deg = 90.0;
+};
+
+/// Face labels of `PhantomCase::prepared` (one per face), the generator's own segmentation.
+enum class PreparedRegion : std::uint8_t {
+  shoulder = 0,       ///< the horizontal shoulder between the finishing line and the axial wall
+  axial_wall = 1,     ///< the axial wall at the requested convergence (half-angle lean inwards)
+  incisal_plane = 2,  ///< anterior only: the incisal-third reduction plane, steeper than the wall
+  line_angle = 3,     ///< the rounded transition: posterior occluso-axial fillet, anterior incisal ridge
+  occlusal = 4,       ///< posterior occlusal table (cusps, fossa); anterior: top of the incisal edge
+};
+
+/// Geometry of the optional cheek sheet, in the arch frame A (see docs/phantom.md): part of a vertical
+/// cylinder about A's z axis, radius `radius_mm`, z in [z_min_mm, z_max_mm], covering every azimuth
+/// except the window |azimuth − 90°| < window_half_angle_rad around +y (outward). Normals face the axis.
+struct CheekGeometry {
+  double radius_mm = 0;
+  double z_min_mm = 0;
+  double z_max_mm = 0;
+  double window_half_angle_rad = 0;
 };
 
 /// Everything is given in the scan frame S. The tooth frame T of the truth has z = insertion axis,
@@ -49,6 +88,15 @@ struct PhantomCase {
                                              ///< counter-clockwise seen from +z of the tooth frame
   MatX3<double> occlusal_axial_edge_S;       ///< posterior teeth: the occluso-axial line angle (closed)
   double undercut_area_mm2 = 0;              ///< exact area of faces with z·n < 0 along the insertion axis
+
+  // Additional truth (added by the generator; see docs/phantom.md).
+  Isometry3<double> X_SA;                    ///< arch frame (neighbours, cheek) in the scan frame
+  std::vector<PreparedRegion> prepared_face_region;  ///< one label per face of `prepared`
+  std::array<ToothKind, 2> neighbour_kinds{ToothKind::premolar, ToothKind::molar};  ///< mesial, distal
+  std::array<double, 2> neighbour_gap_mm{0, 0};  ///< measured min distance unprepared–neighbour (mesial, distal)
+  std::optional<CheekGeometry> cheek_geometry;   ///< present when `cheek` is
+  /// Vertex ids of `prepared` lying on `occlusal_axial_edge_S` (row by row: the edge points are mesh vertices).
+  std::vector<int> occlusal_axial_edge_vertices;
 };
 
 }  // namespace toothprep::phantom

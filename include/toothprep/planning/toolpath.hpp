@@ -39,6 +39,9 @@ struct ToolpathPoint {
   S feed_mm_s = 0;                     ///< feed used to reach this point from the previous one
   S time_s = 0;                        ///< cumulative time at arrival
   int layer = -1;                      ///< layer or ring index within its segment, -1 where none
+  /// True where the point is a cutter location found by contact with the design (push- or
+  /// drop-cutter: the cutter touches the design there); false for interpolated, lifted and link points.
+  bool contact = false;
 };
 
 /// A cutter location kept inside the finishing-line footprint although the cutter then cuts into the

@@ -1,0 +1,26 @@
+# The toothprep command-line planner.
+find_package(CLI11 REQUIRED)
+
+# three.js for the report's 3D view comes from the npm registry at set-up time (scripts/setup runs npm
+# in apps/toothprep/web) and is inlined into every report, so report.html works offline.
+set(THREE_JS ${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules/three/build/three.cjs)
+set(THREE_CPP ${CMAKE_CURRENT_BINARY_DIR}/three_js.cpp)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+if(EXISTS ${THREE_JS})
+  add_custom_command(OUTPUT ${THREE_CPP}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/embed_asset.py ${THREE_JS} ${THREE_CPP} toothprep_three_js
+    DEPENDS ${THREE_JS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_asset.py
+    COMMENT "Inlining three.js into the report generator")
+  set(TOOTHPREP_HAVE_THREE 1)
+else()
+  message(WARNING "three.js not found at ${THREE_JS} (run scripts/setup): reports will have no 3D view")
+  file(WRITE ${THREE_CPP} "#include <string_view>\nstd::string_view toothprep_three_js() { return {}; }\n")
+  set(TOOTHPREP_HAVE_THREE 0)
+endif()
+
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(toothprep ${sources} ${THREE_CPP})
+target_link_libraries(toothprep PRIVATE toothprep::core toothprep::safety CLI11::CLI11 toothprep_warnings)
+target_compile_definitions(toothprep PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(${THREE_CPP} PROPERTIES COMPILE_OPTIONS "-w")
+install(TARGETS toothprep)

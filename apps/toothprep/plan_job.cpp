@@ -1,0 +1,152 @@
+// The plan job: from a design (and scan) to a timed, yaw-framed, checked 6-DOF toolpath and its files.
+
+#include "plan_job.hpp"
+
+#include <fstream>
+
+#include "cli_util.hpp"
+#include "report.hpp"
+#include "toothprep/io.hpp"
+#include "toothprep/planning/toolpath_io.hpp"
+#include "toothprep/pose.hpp"
+#include "toothprep/robot/urscript.hpp"
+
+namespace toothprep::cli {
+
+namespace {
+
+/// Without a measured registration the program is written for a nominal set-up (documented in
+/// docs/cli.md): the tooth 300 mm in front of the UR3e base along −y and 100 mm up, its outward
+/// direction pointing at the robot. Such a program is for the simulator, never a patient.
+Isometry3<double> nominal_X_BS(const Isometry3<double>& X_ST) {
+  Isometry3<double> X_BT = Isometry3<double>::Identity();
+  X_BT.translation() << 0, -300, 100;
+  return X_BT * X_ST.inverse();
+}
+
+}  // namespace
+
+void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
+                  const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
+                  const std::vector<double>& clearance_mm, const nlohmann::json& summary, const DeviationTable* deviation) {
+  ReportInput in;
+  in.title = title;
+  in.design_S = &design;
+  in.scan_S = scan;
+  in.simulated_S = simulated;
+  in.path = &path;
+  in.clearance_mm = clearance_mm;
+  in.summary = summary;
+  if (deviation) in.deviation = *deviation;
+  const auto hp = pose::default_handpiece();
+  in.handpiece_head_diameter_mm = hp.head.diameter_mm;
+  in.handpiece_head_height_mm = hp.head.height_mm;
+  in.bur_length_mm = hp.exposed_bur_length_mm();
+  const std::string html = render_report(in);
+  const auto file = dir / "report.html";
+  std::ofstream f(file, std::ios::binary);
+  f << html;
+  if (!f) throw IoError(file.string() + ": cannot write the report");
+}
+
+PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
+  PlanOutcome res;
+  AnalysisInputs<double> ai;
+  ai.tooth = job.tooth;
+  ai.outward_S = job.outward;
+  ai.scan_S = job.scan ? &*job.scan : nullptr;
+  ai.unprepared_S = job.original ? &*job.original : nullptr;
+  PlanOptions<double> po;
+  po.cutter = job.bur;
+  Progress progress("planning");
+  progress.update(0);
+  res.plan = plan_preparation(job.prep, ai, po);
+  progress.update(1);
+  auto& plan = res.plan.plan;
+  if (!plan.ok) throw Infeasible(job.prep_name + ": " + plan.reason);
+  Toolpath<double>& tp = plan.toolpath;
+  pose::yaw_frame(tp);
+
+  // Robot side: registration, TCP, reachability along the path.
+  const auto hp = job.handpiece_path ? pose::read_handpiece(*job.handpiece_path) : pose::default_handpiece();
+  const bool nominal = !job.registration_path;
+  const Isometry3<double> X_BS = nominal ? nominal_X_BS(tp.X_ST) : pose::read_registration(*job.registration_path);
+  const auto X_BH = pose::tool_poses_B(tp, X_BS);
+  const auto X_BF = pose::flange_poses<double>(X_BH, hp.X_HF);
+  std::vector<double> times;
+  std::vector<double> feeds;
+  for (const auto& p : tp.points) {
+    times.push_back(p.time_s);
+    feeds.push_back(p.feed_mm_s);
+  }
+  const auto robot = pose::ur3e<double>();
+  const auto reach = pose::check_reachability(robot, std::span<const Isometry3<double>>(X_BF), std::span<const double>(times));
+
+  std::filesystem::create_directories(job.out);
+  write_toolpath_json((job.out / "toolpath.json").string(), tp);
+  write_toolpath_csv((job.out / "toolpath.csv").string(), tp);
+  write_mesh(job.out / "design.stl", job.prep);
+  if (job.scan) write_mesh(job.out / "scan.stl", *job.scan);
+  if (job.original) write_mesh(job.out / "original.stl", *job.original);
+  if (job.neighbours) write_mesh(job.out / "neighbours.stl", *job.neighbours);
+  {
+    std::ofstream f(job.out / "registration.txt");
+    f << "# X_BS: robot base <- scan, 4x4, translation in mm" << (nominal ? " (NOMINAL set-up, not a measured registration)" : "") << "\n";
+    for (int r = 0; r < 4; ++r)
+      f << X_BS.matrix()(r, 0) << " " << X_BS.matrix()(r, 1) << " " << X_BS.matrix()(r, 2) << " " << X_BS.matrix()(r, 3) << "\n";
+  }
+  if (reach.ok() && !reach.poses.empty()) {
+    robot::StandaloneProgramOptions so;
+    so.X_FC = hp.X_FH();
+    so.header_comment = nominal ? "NOMINAL registration (tooth 300 mm in front of the base): for the simulator only" : "registration: " + *job.registration_path;
+    write_script((job.out / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
+  }
+
+  const auto& s = plan.summary;
+  nlohmann::json stages = nlohmann::json::object();
+  for (const auto& st : s.stages)
+    if (st.points > 0) stages[std::string(to_string(st.segment))] = {{"points", st.points}, {"length_mm", st.length_mm}, {"time_s", st.time_s}};
+  const auto& dg = plan.diagnostics;
+  res.summary = {{"design", job.prep_name},
+                 {"tooth", std::string(to_string(job.tooth))},
+                 {"bur", std::string(to_string(job.bur.kind)) + " d=" + std::to_string(2 * job.bur.radius_mm) + " mm"},
+                 {"tool_axis", to_json(res.plan.analysis.tool_axis.axis)},
+                 {"outward_source", res.plan.analysis.tooth_frame.outward_source == OutwardSource::given ? "given" : "suggested"},
+                 {"points", tp.points.size()},
+                 {"length_mm", s.length_mm},
+                 {"time_s", s.time_s},
+                 {"time_min", s.time_s / 60.0},
+                 {"stages", stages},
+                 {"protection_points", tp.protection_points.size()},
+                 {"max_penetration_mm", dg.max_penetration_mm},
+                 {"warnings", dg.warnings},
+                 {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
+                 {"reachable", reach.ok()},
+                 {"unreachable_poses", reach.num_unreachable},
+                 {"max_joint_speed_ratio", reach.max_speed_ratio},
+                 {"min_wrist_sin", reach.min_wrist_sin},
+                 {"out", job.out.string()}};
+  {
+    std::ofstream f(job.out / "plan.json");
+    f << res.summary.dump(2) << "\n";
+  }
+  write_report(job.out, "toothprep plan: " + job.prep_name, job.prep, job.scan ? &*job.scan : nullptr, nullptr, tp, res.clearance_mm,
+               res.summary, nullptr);
+
+  say(ctx, "plan for %s (%s), bur %s\n", job.prep_name.c_str(), std::string(to_string(job.tooth)).c_str(),
+      res.summary["bur"].get<std::string>().c_str());
+  say(ctx, "  %-14s %8s %12s %10s\n", "stage", "points", "length (mm)", "time (s)");
+  for (const auto& st : s.stages)
+    if (st.points > 0)
+      say(ctx, "  %-14s %8zu %12.1f %10.1f\n", std::string(to_string(st.segment)).c_str(), st.points, st.length_mm, st.time_s);
+  say(ctx, "  %-14s %8zu %12.1f %10.1f   (%.1f min)\n", "total", tp.points.size(), s.length_mm, s.time_s, s.time_s / 60.0);
+  say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
+  say(ctx, "  UR3e: %s%s\n", reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
+      nominal ? " (nominal registration)" : "");
+  if (!reach.ok()) say(ctx, "  program.script was not written: first problem at pose %zu\n", reach.first_problem);
+  say(ctx, "  wrote %s/{toolpath.json,toolpath.csv,%sreport.html,plan.json}\n", job.out.string().c_str(),
+      reach.ok() ? "program.script," : "");
+  return res;
+}
+
+}  // namespace toothprep::cli

@@ -1,0 +1,332 @@
+// Renders report.html. Geometry travels as base64 Float32/Int32 arrays; plots are SVG drawn here.
+
+#include "report.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string_view>
+
+std::string_view toothprep_three_js();
+
+namespace toothprep::cli {
+namespace {
+
+std::string base64(const void* data, std::size_t n) {
+  static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (std::size_t i = 0; i < n; i += 3) {
+    const unsigned v = (unsigned(p[i]) << 16) | (i + 1 < n ? unsigned(p[i + 1]) << 8 : 0u) | (i + 2 < n ? unsigned(p[i + 2]) : 0u);
+    out += tbl[(v >> 18) & 63];
+    out += tbl[(v >> 12) & 63];
+    out += i + 1 < n ? tbl[(v >> 6) & 63] : '=';
+    out += i + 2 < n ? tbl[v & 63] : '=';
+  }
+  return out;
+}
+
+nlohmann::json mesh_json(const TriMesh<double>& m) {
+  std::vector<float> v(static_cast<std::size_t>(m.V.size()));
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(i * 3 + k)] = static_cast<float>(m.V(i, k));
+  std::vector<std::int32_t> f(m.F.data(), m.F.data() + m.F.size());
+  return {{"positions", base64(v.data(), v.size() * sizeof(float))}, {"indices", base64(f.data(), f.size() * sizeof(std::int32_t))}};
+}
+
+const char* stage_colour(Segment s) {
+  switch (s) {
+    case Segment::entry: return "#7f7f7f";
+    case Segment::prefinishing: return "#ff7f0e";
+    case Segment::axial: return "#1f77b4";
+    case Segment::transition: return "#9467bd";
+    case Segment::occlusal: return "#2ca02c";
+    case Segment::exit: return "#8c564b";
+    case Segment::link: return "#bcbd22";
+  }
+  return "#000000";
+}
+
+std::string esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string fmt(double x, int prec = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, x);
+  return buf;
+}
+
+/// A polyline plot of y over x with one colour per point's class; axes labelled.
+struct Series {
+  std::vector<double> x, y;
+  std::vector<std::string> colour;  // per point (segment from i-1 to i)
+};
+
+std::string svg_plot(const Series& s, const std::string& xlabel, const std::string& ylabel, const std::string& title) {
+  const double W = 720, H = 260, L = 60, R = 15, T = 30, B = 45;
+  std::ostringstream o;
+  o << "<svg class='plot' xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' viewBox='0 0 " << W << " " << H << "'>";
+  o << "<text x='" << W / 2 << "' y='18' text-anchor='middle' font-weight='bold'>" << esc(title) << "</text>";
+  if (s.x.empty()) {
+    o << "<text x='" << W / 2 << "' y='" << H / 2 << "' text-anchor='middle'>no data</text></svg>";
+    return o.str();
+  }
+  double x0 = *std::min_element(s.x.begin(), s.x.end()), x1 = *std::max_element(s.x.begin(), s.x.end());
+  double y0 = std::min(0.0, *std::min_element(s.y.begin(), s.y.end())), y1 = *std::max_element(s.y.begin(), s.y.end());
+  if (x1 <= x0) x1 = x0 + 1;
+  if (y1 <= y0) y1 = y0 + 1;
+  y1 += 0.05 * (y1 - y0);
+  auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
+  auto py = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
+  o << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B << "' fill='none' stroke='#999'/>";
+  for (int i = 0; i <= 4; ++i) {
+    const double xv = x0 + (x1 - x0) * i / 4, yv = y0 + (y1 - y0) * i / 4;
+    o << "<text x='" << px(xv) << "' y='" << H - B + 16 << "' text-anchor='middle' font-size='11'>" << fmt(xv, 1) << "</text>";
+    o << "<text x='" << L - 5 << "' y='" << py(yv) + 4 << "' text-anchor='end' font-size='11'>" << fmt(yv, 2) << "</text>";
+  }
+  o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 8 << "' text-anchor='middle' font-size='12'>" << esc(xlabel) << "</text>";
+  o << "<text transform='translate(14," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle' font-size='12'>" << esc(ylabel) << "</text>";
+  // Consecutive points of one colour form one polyline; thin to at most ~4000 vertices.
+  const std::size_t stride = std::max<std::size_t>(1, s.x.size() / 4000);
+  std::size_t i = 0;
+  while (i + 1 < s.x.size()) {
+    const std::string& c = s.colour[i + 1];
+    o << "<polyline fill='none' stroke='" << c << "' stroke-width='1.5' points='" << fmt(px(s.x[i]), 1) << "," << fmt(py(s.y[i]), 1);
+    std::size_t j = i + 1;
+    for (; j < s.x.size() && s.colour[j] == c; j += (j + stride < s.x.size() && s.colour[std::min(j + stride, s.x.size() - 1)] == c) ? stride : 1)
+      o << " " << fmt(px(s.x[j]), 1) << "," << fmt(py(s.y[j]), 1);
+    if (j >= s.x.size()) j = s.x.size() - 1;
+    o << "'/>";
+    i = j;
+    if (i + 1 >= s.x.size()) break;
+  }
+  o << "</svg>";
+  return o.str();
+}
+
+std::string svg_histogram(const DeviationTable& t) {
+  const double W = 720, H = 260, L = 60, R = 15, T = 30, B = 45;
+  std::ostringstream o;
+  o << "<svg class='plot' xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "'>";
+  o << "<text x='" << W / 2 << "' y='18' text-anchor='middle' font-weight='bold'>Signed deviation histogram (best-fit frame; + material left, - over-reduction)</text>";
+  const auto& e = t.histogram_edges_mm;
+  const auto& c = t.histogram_counts;
+  if (c.empty() || e.size() != c.size() + 1) {
+    o << "<text x='" << W / 2 << "' y='" << H / 2 << "' text-anchor='middle'>no data</text></svg>";
+    return o.str();
+  }
+  const double cmax = std::max(1.0, *std::max_element(c.begin(), c.end()));
+  const double x0 = e.front(), x1 = e.back() > e.front() ? e.back() : e.front() + 1;
+  auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double h = c[i] / cmax * (H - T - B);
+    const double mid = 0.5 * (e[i] + e[i + 1]);
+    o << "<rect x='" << fmt(px(e[i]), 1) << "' y='" << fmt(H - B - h, 1) << "' width='" << fmt(std::max(0.5, px(e[i + 1]) - px(e[i]) - 0.5), 1)
+      << "' height='" << fmt(h, 1) << "' fill='" << (mid < 0 ? "#d62728" : "#1f77b4") << "'/>";
+  }
+  for (int i = 0; i <= 4; ++i) {
+    const double xv = x0 + (x1 - x0) * i / 4;
+    o << "<text x='" << px(xv) << "' y='" << H - B + 16 << "' text-anchor='middle' font-size='11'>" << fmt(xv, 2) << "</text>";
+  }
+  o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 8 << "' text-anchor='middle' font-size='12'>signed deviation (mm)</text>";
+  o << "</svg>";
+  return o.str();
+}
+
+}  // namespace
+
+std::string format_deviation_table(const DeviationTable& t) {
+  std::ostringstream o;
+  char line[160];
+  std::snprintf(line, sizeof line, "%-26s %16s %16s\n", "Metric", "In-situ (mm)", "Best-fit (mm)");
+  o << line;
+  const std::array<std::tuple<const char*, double, double>, 4> rows{{{"Minimum signed error", t.min_in_situ, t.min_best_fit},
+                                                                     {"Maximum signed error", t.max_in_situ, t.max_best_fit},
+                                                                     {"Root mean square error", t.rmse_in_situ, t.rmse_best_fit},
+                                                                     {"90% absolute deviation", t.p90_in_situ, t.p90_best_fit}}};
+  for (const auto& [name, a, b] : rows) {
+    std::snprintf(line, sizeof line, "%-26s %16.3f %16.3f\n", name, a, b);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string render_report(const ReportInput& in) {
+  nlohmann::json scene;
+  if (in.design_S) scene["design"] = mesh_json(*in.design_S);
+  if (in.scan_S) scene["scan"] = mesh_json(*in.scan_S);
+  if (in.simulated_S) scene["simulated"] = mesh_json(*in.simulated_S);
+  Series feed, clearance;
+  if (in.path) {
+    const auto& P = *in.path;
+    std::vector<float> pts, cols, yaws;
+    pts.reserve(P.points.size() * 3);
+    for (std::size_t i = 0; i < P.points.size(); ++i) {
+      const Vec3<double> p = P.p_S(i);
+      const Vec3<double> y = P.X_ST.linear() * P.points[i].yaw_T;
+      for (int k = 0; k < 3; ++k) {
+        pts.push_back(static_cast<float>(p(k)));
+        yaws.push_back(static_cast<float>(y(k)));
+      }
+      unsigned rgb = 0;
+      std::sscanf(stage_colour(P.points[i].segment) + 1, "%x", &rgb);
+      cols.push_back(float((rgb >> 16) & 255) / 255.f);
+      cols.push_back(float((rgb >> 8) & 255) / 255.f);
+      cols.push_back(float(rgb & 255) / 255.f);
+      feed.x.push_back(P.points[i].time_s / 60.0);
+      feed.y.push_back(P.points[i].feed_mm_s);
+      feed.colour.push_back(stage_colour(P.points[i].segment));
+      if (i < in.clearance_mm.size()) {
+        clearance.x.push_back(P.points[i].time_s / 60.0);
+        clearance.y.push_back(in.clearance_mm[i]);
+        clearance.colour.push_back(in.clearance_mm[i] <= 0 ? "#d62728" : "#1f77b4");
+      }
+    }
+    const Vec3<double> axis = P.axis_S();
+    scene["path"] = {{"points", base64(pts.data(), pts.size() * sizeof(float))},
+                     {"colours", base64(cols.data(), cols.size() * sizeof(float))},
+                     {"yaws", base64(yaws.data(), yaws.size() * sizeof(float))},
+                     {"count", P.points.size()},
+                     {"axis", {axis.x(), axis.y(), axis.z()}},
+                     {"times", nullptr}};
+    std::vector<float> times;
+    for (const auto& p : P.points) times.push_back(static_cast<float>(p.time_s));
+    scene["path"]["times"] = base64(times.data(), times.size() * sizeof(float));
+    std::vector<float> radius{static_cast<float>(P.cutter.radius_mm)};
+    scene["bur_radius"] = P.cutter.radius_mm;
+  }
+  scene["handpiece"] = {{"head_d", in.handpiece_head_diameter_mm}, {"head_h", in.handpiece_head_height_mm},
+                        {"bur_len", in.bur_length_mm}, {"body_len", in.handpiece_body_length_mm}};
+
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>" << esc(in.title) << "</title>\n<style>"
+       "body{font-family:sans-serif;margin:16px;color:#222;max-width:1100px}"
+       "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}"
+       "#view{width:100%;height:520px;border:1px solid #ccc;background:#f4f4f4;position:relative}"
+       ".legend span{display:inline-block;width:12px;height:12px;margin:0 4px 0 12px;vertical-align:middle}"
+       ".plot{display:block;margin:10px 0;border:1px solid #eee}"
+       "</style></head><body>\n";
+  h << "<h1>" << esc(in.title) << "</h1>\n";
+  h << "<p>Frames: everything is shown in the scan (input mesh) frame, millimetres. Generated by toothprep "
+#ifdef TOOTHPREP_VERSION
+    << TOOTHPREP_VERSION
+#endif
+    << ".</p>\n";
+  h << "<h2>Summary</h2><table>";
+  for (auto it = in.summary.begin(); it != in.summary.end(); ++it)
+    h << "<tr><th>" << esc(it.key()) << "</th><td>" << esc(it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) << "</td></tr>";
+  h << "</table>\n";
+  if (in.deviation) {
+    const auto& t = *in.deviation;
+    h << "<h2>Predicted deviation (simulated prepared tooth vs design)</h2><table><tr><th>Metric</th><th>In-situ frame (mm)</th><th>Best-fit frame (mm)</th></tr>";
+    h << "<tr><td>Minimum signed error</td><td>" << fmt(t.min_in_situ) << "</td><td>" << fmt(t.min_best_fit) << "</td></tr>";
+    h << "<tr><td>Maximum signed error</td><td>" << fmt(t.max_in_situ) << "</td><td>" << fmt(t.max_best_fit) << "</td></tr>";
+    h << "<tr><td>Root mean square error</td><td>" << fmt(t.rmse_in_situ) << "</td><td>" << fmt(t.rmse_best_fit) << "</td></tr>";
+    h << "<tr><td>90% absolute deviation</td><td>" << fmt(t.p90_in_situ) << "</td><td>" << fmt(t.p90_best_fit) << "</td></tr></table>";
+    h << "<p>Sign convention: positive = material left, negative = over-reduction (sign from the design's normal).</p>\n";
+  }
+  h << "<h2>3D view</h2><div class='legend'>Stages:";
+  for (Segment s : {Segment::entry, Segment::prefinishing, Segment::axial, Segment::transition, Segment::occlusal, Segment::exit, Segment::link})
+    h << "<span style='background:" << stage_colour(s) << "'></span>" << to_string(s);
+  h << "</div><div id='view'></div>\n<p><label>Handpiece at point <input id='slider' type='range' min='0' max='"
+    << (in.path && !in.path->points.empty() ? in.path->points.size() - 1 : 0)
+    << "' value='0' style='width:60%'> <span id='slider-label'></span></label> &nbsp; "
+       "<label><input id='show-scan' type='checkbox' checked> scan</label> "
+       "<label><input id='show-design' type='checkbox' checked> design</label></p>\n";
+  h << "<p>Drag to rotate, wheel to zoom.</p>\n";
+  h << "<h2>Feed profile</h2>" << svg_plot(feed, "time (min)", "feed (mm/s)", "Feed over time, coloured by stage (the paper's Fig. 7)");
+  h << "<h2>Clearance profile</h2>"
+    << svg_plot(clearance, "time (min)", "clearance (mm)", "Handpiece-to-scan clearance along the path (red: contact)");
+  if (in.deviation) h << "<h2>Deviation histogram</h2>" << svg_histogram(*in.deviation);
+  h << "\n<script id='scene-data' type='application/json'>" << scene.dump() << "</script>\n";
+  const std::string_view three = toothprep_three_js();
+  if (!three.empty()) {
+    // three.cjs assigns to `exports`; give it one and publish it as window.THREE.
+    h << "<script>(function(){var exports={};var module={exports:exports};\n" << three << "\nwindow.THREE=exports;})();</script>\n";
+  }
+  h << R"JS(<script>
+(function(){
+  var view = document.getElementById('view');
+  if (!window.THREE) { view.textContent = '3D view unavailable: three.js was not installed when toothprep was built.'; return; }
+  var T = window.THREE, data = JSON.parse(document.getElementById('scene-data').textContent);
+  function b64(s, Type){ var bin = atob(s), u = new Uint8Array(bin.length); for (var i=0;i<bin.length;i++) u[i]=bin.charCodeAt(i); return new Type(u.buffer); }
+  var scene = new T.Scene(); scene.background = new T.Color(0xf4f4f4);
+  var camera = new T.PerspectiveCamera(40, view.clientWidth / view.clientHeight, 0.1, 5000);
+  var renderer = new T.WebGLRenderer({antialias:true, preserveDrawingBuffer:true});
+  renderer.setSize(view.clientWidth, view.clientHeight); view.appendChild(renderer.domElement);
+  scene.add(new T.AmbientLight(0xffffff, 0.6)); var sun = new T.DirectionalLight(0xffffff, 0.9); sun.position.set(1,2,3); scene.add(sun);
+  var root = new T.Group(); scene.add(root);
+  function addMesh(m, colour, opacity){
+    var g = new T.BufferGeometry();
+    g.setAttribute('position', new T.BufferAttribute(b64(m.positions, Float32Array), 3));
+    g.setIndex(new T.BufferAttribute(new Uint32Array(b64(m.indices, Int32Array)), 1)); g.computeVertexNormals();
+    var mat = new T.MeshPhongMaterial({color:colour, transparent:opacity<1, opacity:opacity, side:T.DoubleSide});
+    var mesh = new T.Mesh(g, mat); root.add(mesh); return mesh;
+  }
+  var design = data.design ? addMesh(data.design, 0xe8d8b0, 1.0) : null;
+  var scanMesh = data.scan ? addMesh(data.scan, 0xd0a0a0, 0.35) : null;
+  if (data.simulated) addMesh(data.simulated, 0x88aadd, 0.6);
+  var pts = null, yaws = null, times = null;
+  if (data.path && data.path.count > 1) {
+    pts = b64(data.path.points, Float32Array); yaws = b64(data.path.yaws, Float32Array); times = b64(data.path.times, Float32Array);
+    var g = new T.BufferGeometry(); g.setAttribute('position', new T.BufferAttribute(pts, 3));
+    g.setAttribute('color', new T.BufferAttribute(b64(data.path.colours, Float32Array), 3));
+    root.add(new T.Line(g, new T.LineBasicMaterial({vertexColors:true})));
+  }
+  // The handpiece: bur, head and body; z = bur axis, y = handpiece yaw (toward the flange).
+  var hp = new T.Group(), grey = new T.MeshPhongMaterial({color:0x888888, transparent:true, opacity:0.7});
+  var hpd = data.handpiece, br = data.bur_radius || 0.5;
+  var bur = new T.Mesh(new T.CylinderGeometry(br, br, hpd.bur_len, 16), new T.MeshPhongMaterial({color:0x3050ff}));
+  bur.rotation.x = Math.PI/2; bur.position.z = hpd.bur_len/2; hp.add(bur);
+  var head = new T.Mesh(new T.CylinderGeometry(hpd.head_d/2, hpd.head_d/2, hpd.head_h, 24), grey);
+  head.rotation.x = Math.PI/2; head.position.z = hpd.bur_len + hpd.head_h/2; hp.add(head);
+  var body = new T.Mesh(new T.CylinderGeometry(hpd.head_d*0.35, hpd.head_d*0.45, hpd.body_len, 16), grey);
+  body.position.set(0, hpd.body_len/2, hpd.bur_len + hpd.head_h/2); hp.add(body);
+  hp.visible = !!pts; root.add(hp);
+  var axis = data.path ? new T.Vector3().fromArray(data.path.axis) : new T.Vector3(0,0,1);
+  function placeHandpiece(i){
+    if (!pts) return;
+    var p = new T.Vector3(pts[3*i], pts[3*i+1], pts[3*i+2]);
+    var y = new T.Vector3(yaws[3*i], yaws[3*i+1], yaws[3*i+2]);
+    if (y.lengthSq() < 1e-12) { y = new T.Vector3(0,1,0).sub(axis.clone().multiplyScalar(axis.y)); if (y.lengthSq()<1e-9) y.set(1,0,0); }
+    y.normalize(); var x = new T.Vector3().crossVectors(y, axis).normalize();
+    var m = new T.Matrix4().makeBasis(x, y, axis); m.setPosition(p); hp.matrixAutoUpdate = false; hp.matrix.copy(m);
+    document.getElementById('slider-label').textContent = 'point ' + i + (times ? ', t = ' + (times[i]/60).toFixed(2) + ' min' : '');
+  }
+  var box = new T.Box3().setFromObject(design || root), centre = box.getCenter(new T.Vector3()), size = box.getSize(new T.Vector3()).length() || 10;
+  root.position.sub(centre);
+  var rotX = -1.0, rotZ = 0.6, dist = size * 2.2;
+  function render(){ root.rotation.set(0,0,0); var q = new T.Quaternion().setFromEuler(new T.Euler(rotX, 0, rotZ, 'XZY'));
+    scene.quaternion.copy(q); camera.position.set(0, 0, dist); camera.lookAt(0,0,0); renderer.render(scene, camera); }
+  var drag = null;
+  renderer.domElement.addEventListener('mousedown', function(e){ drag = [e.clientX, e.clientY]; });
+  window.addEventListener('mouseup', function(){ drag = null; });
+  window.addEventListener('mousemove', function(e){ if (!drag) return; rotZ += (e.clientX-drag[0])*0.01; rotX += (e.clientY-drag[1])*0.01; drag=[e.clientX,e.clientY]; render(); });
+  renderer.domElement.addEventListener('wheel', function(e){ e.preventDefault(); dist *= e.deltaY > 0 ? 1.1 : 0.9; render(); }, {passive:false});
+  var slider = document.getElementById('slider');
+  slider.addEventListener('input', function(){ placeHandpiece(+slider.value); render(); });
+  document.getElementById('show-scan').addEventListener('change', function(e){ if (scanMesh) scanMesh.visible = e.target.checked; render(); });
+  document.getElementById('show-design').addEventListener('change', function(e){ if (design) design.visible = e.target.checked; render(); });
+  placeHandpiece(0); render();
+  window.toothprepReportReady = true;
+})();
+</script>
+</body></html>
+)JS";
+  return h.str();
+}
+
+}  // namespace toothprep::cli

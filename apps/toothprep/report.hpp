@@ -1,0 +1,43 @@
+#pragma once
+// The offline HTML report: one self-contained file with a three.js 3D view (inlined at build time), SVG
+// plots of the feed profile, the clearance profile and the deviation histogram, and the deviation table.
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "toothprep/mesh/tri_mesh.hpp"
+#include "toothprep/planning/toolpath.hpp"
+
+namespace toothprep::cli {
+
+struct DeviationTable {
+  // Rows of the paper's Table I, mm.
+  double min_in_situ = 0, max_in_situ = 0, rmse_in_situ = 0, p90_in_situ = 0;
+  double min_best_fit = 0, max_best_fit = 0, rmse_best_fit = 0, p90_best_fit = 0;
+  std::vector<double> histogram_edges_mm;   ///< bin edges (n + 1)
+  std::vector<double> histogram_counts;     ///< n counts (best-fit frame)
+};
+
+struct ReportInput {
+  std::string title;
+  const TriMesh<double>* design_S = nullptr;    ///< prepared-tooth design, scan frame
+  const TriMesh<double>* scan_S = nullptr;      ///< optional intraoral scan
+  const TriMesh<double>* simulated_S = nullptr; ///< optional simulated prepared tooth
+  const Toolpath<double>* path = nullptr;
+  std::vector<double> clearance_mm;             ///< optional, per toolpath point: handpiece-to-scan distance
+  std::optional<DeviationTable> deviation;
+  nlohmann::json summary;                       ///< shown as a key/value table
+  double handpiece_head_diameter_mm = 10.0, handpiece_head_height_mm = 12.0, bur_length_mm = 10.0;
+  double handpiece_body_length_mm = 60.0;
+};
+
+/// The report as one HTML string (no external resources).
+std::string render_report(const ReportInput& in);
+
+/// Deviation table as fixed-width text (the paper's Table I).
+std::string format_deviation_table(const DeviationTable& t);
+
+}  // namespace toothprep::cli

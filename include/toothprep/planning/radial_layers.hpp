@@ -1,0 +1,284 @@
+#pragma once
+/// \file
+/// Axial surfaces (paper §IV-B, §IV-C): the radial push directions, the first layer (the finishing
+/// line offset inward by the cutter radius: the shoulder pass and the safety boundary), and the
+/// bottom-up layers that follow the finishing line's shape, with adjacent-teeth protection.
+///
+/// Frames: everything is in the tooth frame T (z = tool axis). Rays leave the centre c (the tooth
+/// frame's axis, XY origin by default) at angles θ_j; the push along ray j runs from outside the
+/// design toward c. Each layer is one sample per ray, so "inside the layer beneath" is the exact
+/// radial comparison ρ_k(θ_j) ≤ ρ_{k−1}(θ_j): with the rays including every reflex vertex of the
+/// first-layer polygon, the straight chords of each layer then lie inside the polygon of the layer
+/// beneath (inside a triangle fan of it), so no interpolated point leaves the footprint either.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "toothprep/core/eigen_types.hpp"
+#include "toothprep/core/error.hpp"
+#include "toothprep/planning/detail/polar.hpp"
+#include "toothprep/planning/offset.hpp"
+
+namespace toothprep {
+
+template <class S>
+struct RaySetOptions {
+  int num_directions = 0;          ///< uniform push directions; 0 = as many as `max_spacing_mm` needs
+  S max_spacing_mm = S(0.05);      ///< largest 3D distance between the rays' crossings with the finishing line
+  int min_directions = 360;        ///< at least this many uniform directions (auto mode)
+  int max_directions = 20000;      ///< give up refining beyond this (reported in `max_fl_spacing_mm`)
+  Vec2<S> centre = Vec2<S>::Zero();   ///< pole of the rays, tooth frame XY
+  S start_angle_rad = S(0);        ///< angle of ray 0
+  OffsetOptions<S> offset = {};    ///< Clipper offset of the first layer
+};
+
+/// The push directions and the first layer, in the tooth frame.
+template <class S>
+struct RaySet {
+  bool ok = false;
+  std::string reason;                 ///< why not ok: offset vanished, a ray misses the finishing line
+  Vec2<S> centre = Vec2<S>::Zero();
+  std::vector<S> angle;               ///< ray angles, increasing, in [θ0, θ0 + 2π)
+  int uniform_directions = 0;         ///< rays of the uniform family; the rest are reflex vertices of the offset
+  MatX3<S> finishing_line;            ///< the finishing line, tooth frame (counter-clockwise)
+  MatX3<S> fl_at_ray;                 ///< #rays×3: the finishing line's outermost crossing with each ray
+  MatX3<S> first_layer_loop;          ///< the offset polygon itself (heights re-attached), counter-clockwise
+  MatX3<S> first_layer;               ///< #rays×3: its crossing with each ray; z = finishing line's z on the ray
+  std::vector<S> rho_first;           ///< polar radius of `first_layer` per ray
+  S max_fl_spacing_mm = 0;            ///< realised largest spacing of `fl_at_ray` (3D, consecutive rays)
+  int offset_pieces = 0;
+
+  std::size_t size() const { return angle.size(); }
+  Vec2<S> dir(std::size_t j) const { return Vec2<S>(std::cos(angle[j]), std::sin(angle[j])); }
+};
+
+/// Builds the rays and the first layer from the finishing line `fl_T` (#P×3, tooth frame, closed)
+/// and the cutter radius r: offset inward by r with Clipper, crossings of every ray with the line and
+/// with the offset. Uniform directions: `num_directions`, or the least n ≥ `min_directions` whose
+/// consecutive finishing-line crossings are ≤ `max_spacing_mm` apart (n grown by the observed ratio,
+/// capped at `max_directions`). The angles of the offset polygon's reflex vertices are added as rays.
+/// Not ok (with a reason) when the offset vanishes or some ray from the centre misses the offset or
+/// the line (the centre lies outside the footprint). Throws InputError for r ≤ 0 or a bad loop.
+template <class S>
+RaySet<S> make_ray_set(const MatX3<S>& fl_T, S cutter_radius, const RaySetOptions<S>& opt = {}) {
+  if (!(cutter_radius > 0)) throw InputError("make_ray_set: the cutter radius must be positive");
+  RaySet<S> rs;
+  rs.centre = opt.centre;
+  MatX3<S> fl = fl_T;
+  if (planning::detail::signed_area_xy(fl) < 0) fl = fl.colwise().reverse().eval();
+  rs.finishing_line = fl;
+  OffsetOptions<S> oo = opt.offset;
+  oo.centre = opt.centre;
+  const auto off = offset_loop_inward(fl, cutter_radius, oo);
+  rs.offset_pieces = off.pieces;
+  if (!off.ok) {
+    rs.reason = "first layer: " + off.reason;
+    return rs;
+  }
+  rs.first_layer_loop = off.loop;
+  const Eigen::Vector2d c = opt.centre.template cast<double>();
+  const double th0 = double(opt.start_angle_rad);
+  auto crossings = [&](const std::vector<double>& ang, MatX3<S>& out, const MatX3<S>& P) -> bool {
+    out.resize(static_cast<Eigen::Index>(ang.size()), 3);
+    for (std::size_t j = 0; j < ang.size(); ++j) {
+      const Eigen::Vector2d d(std::cos(ang[j]), std::sin(ang[j]));
+      const auto h = planning::detail::outermost_crossing(P, c, d);
+      if (!h) return false;
+      const auto r = static_cast<Eigen::Index>(j);
+      out(r, 0) = S(c.x() + h->rho * d.x());
+      out(r, 1) = S(c.y() + h->rho * d.y());
+      out(r, 2) = S(h->z);
+    }
+    return true;
+  };
+  auto max_gap = [](const MatX3<S>& X) {
+    double g = 0;
+    for (Eigen::Index i = 0; i < X.rows(); ++i)
+      g = std::max(g, double((X.row((i + 1) % X.rows()) - X.row(i)).norm()));
+    return g;
+  };
+  int n = opt.num_directions;
+  const bool automatic = n <= 0;
+  if (automatic) {
+    double L = 0;
+    for (Eigen::Index i = 0; i < fl.rows(); ++i) L += double((fl.row((i + 1) % fl.rows()) - fl.row(i)).norm());
+    n = std::max(opt.min_directions, int(std::ceil(L / double(opt.max_spacing_mm))));
+  }
+  n = std::max(n, 3);
+  std::vector<double> uni;
+  MatX3<S> fl_uni;
+  for (int iter = 0;; ++iter) {
+    uni = planning::detail::ray_angles(n, th0);
+    if (!crossings(uni, fl_uni, fl)) {
+      rs.reason = "a push direction from the tooth axis misses the finishing line (the axis is outside the footprint)";
+      return rs;
+    }
+    const double g = max_gap(fl_uni);
+    rs.max_fl_spacing_mm = S(g);
+    if (!automatic || g <= double(opt.max_spacing_mm) || n >= opt.max_directions || iter > 8) break;
+    n = std::min(opt.max_directions, int(std::ceil(n * g / double(opt.max_spacing_mm) * 1.02)) + 1);
+  }
+  rs.uniform_directions = n;
+  // Reflex vertices of the offset polygon (counter-clockwise: cross < 0) become extra rays.
+  std::vector<double> ang = uni;
+  const MatX3<S>& Q = off.loop;
+  const Eigen::Index m = Q.rows();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const Eigen::Vector2d a(double(Q((i + m - 1) % m, 0)), double(Q((i + m - 1) % m, 1)));
+    const Eigen::Vector2d b(double(Q(i, 0)), double(Q(i, 1)));
+    const Eigen::Vector2d e(double(Q((i + 1) % m, 0)), double(Q((i + 1) % m, 1)));
+    const Eigen::Vector2d u = b - a, v = e - b;
+    if (u.x() * v.y() - u.y() * v.x() < 0) {
+      const Eigen::Vector2d w = b - c;
+      if (w.norm() < 1e-12) continue;
+      ang.push_back(th0 + planning::detail::wrap_angle(std::atan2(w.y(), w.x()) - th0));
+    }
+  }
+  std::sort(ang.begin(), ang.end());
+  std::vector<double> merged;
+  merged.reserve(ang.size());
+  for (double a : ang)
+    if (merged.empty() || a - merged.back() > 1e-9) merged.push_back(a);
+  if (merged.size() > 1 && merged.back() - merged.front() > planning::detail::kTwoPi - 1e-9) merged.pop_back();
+  if (!crossings(merged, rs.fl_at_ray, fl)) {
+    rs.reason = "a push direction from the tooth axis misses the finishing line";
+    return rs;
+  }
+  MatX3<S> layer;
+  if (!crossings(merged, layer, off.loop)) {
+    rs.reason = "a push direction from the tooth axis misses the first layer (the axis is outside the offset footprint)";
+    return rs;
+  }
+  rs.angle.assign(merged.begin(), merged.end());
+  rs.first_layer = layer;
+  rs.first_layer.col(2) = rs.fl_at_ray.col(2);   // the finishing line's height along the push direction
+  rs.rho_first.resize(rs.angle.size());
+  for (std::size_t j = 0; j < rs.angle.size(); ++j)
+    rs.rho_first[j] = S((Eigen::Vector2d(double(layer(Eigen::Index(j), 0)), double(layer(Eigen::Index(j), 1))) - c).norm());
+  rs.ok = true;
+  return rs;
+}
+
+template <class S>
+struct AxialLayerOptions {
+  int layers = 0;                  ///< spiral turns between the finishing line and the top; 0 = from max_layer_step_mm
+  S max_layer_step_mm = S(0.1);    ///< largest height step between layers on any ray
+  S protection_tolerance_mm = S(1e-6);  ///< clamps shorter than this are not protection points
+  int threads = 1;                 ///< worker threads over the rays (the push functor must be thread-safe)
+};
+
+/// The axial layers as a grid of blocks × rays. Block 0 is the first layer (the finishing line
+/// offset by r at its height: the shoulder pass), blocks 1..K the spiral turns (on ray j of block b
+/// the height parameter is u = b − 1 + j/N, z = z_fl + u/K (z_top − z_fl)), block K+1 the top layer
+/// (u = K) traversed once more to close the spiral. The path is the blocks in order, then ray 0 of
+/// block K+1 again.
+template <class S>
+struct AxialLayers {
+  int rays = 0;
+  int turns = 0;                    ///< K
+  MatX3<S> points;                  ///< (K+2)·rays × 3, row b·rays + j
+  std::vector<S> penetration_mm;    ///< per row: > 0 where the clamp moved the cutter into the design (overlap depth)
+  std::vector<char> contact;        ///< per row: 1 where the point is the push-cutter contact
+  std::vector<S> z_top;             ///< per ray: the top height used
+  int missed_contacts = 0;          ///< pushes that found no design (point kept at the layer beneath)
+  int protection_points = 0;
+  S max_penetration_mm = 0;
+  S max_height_step_mm = 0;         ///< realised largest height step between turns
+
+  Vec3<S> at(int block, int ray) const { return points.row(Eigen::Index(block) * rays + ray).transpose(); }
+};
+
+/// Pushes the cutter along every ray at every layer height and clamps against the layer beneath.
+/// `overlap(cl)` returns how deep the design reaches into the cutter placed at `cl` (0 when it only
+/// touches); it measures the penetration of clamped points, so a clamp that only slides the tip over
+/// material level with it (the shoulder under the first turns) is not a protection point.
+/// `push(from_xy, to_xy, z)` returns the path parameter λ ∈ [0, 1] of the first contact of the cutter
+/// (tip at height z) moving from `from_xy` to `to_xy`, or nullopt for none; it must be safe to call
+/// from `threads` threads at once. The push on ray j starts at radius `r_out` (outside the design)
+/// and ends at the centre. `z_top` gives the top height per ray (the occluso-axial loop's height for
+/// posterior teeth, the top of the tooth for anterior ones). `first_layer_z` (per ray) replaces the
+/// first layer's heights when given (e.g. dropped onto the shoulder). Throws InputError for sizes
+/// that disagree with the ray set.
+template <class S, class Push, class Overlap>
+AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_top, S r_out, Push&& push, Overlap&& overlap,
+                                 const AxialLayerOptions<S>& opt = {}, const std::vector<S>* first_layer_z = nullptr) {
+  const int N = int(rs.size());
+  if (N < 3 || z_top.size() != rs.size()) throw InputError("plan_axial_layers: z_top must hold one height per ray");
+  if (first_layer_z && first_layer_z->size() != rs.size()) throw InputError("plan_axial_layers: first_layer_z size");
+  AxialLayers<S> L;
+  L.rays = N;
+  L.z_top = z_top;
+  S span = 0;
+  for (int j = 0; j < N; ++j) span = std::max(span, z_top[std::size_t(j)] - rs.fl_at_ray(j, 2));
+  int K = opt.layers;
+  if (K <= 0) K = std::max(1, int(std::ceil(double(span) / double(opt.max_layer_step_mm) - 1e-9)));
+  L.turns = K;
+  L.max_height_step_mm = span / S(K);
+  const Eigen::Index rows = Eigen::Index(K + 2) * N;
+  L.points.resize(rows, 3);
+  L.penetration_mm.assign(std::size_t(rows), S(0));
+  L.contact.assign(std::size_t(rows), 0);
+  for (int j = 0; j < N; ++j) {
+    L.points.row(j) = rs.first_layer.row(j);
+    if (first_layer_z) L.points(j, 2) = (*first_layer_z)[std::size_t(j)];
+  }
+  std::atomic<int> missed{0};
+  auto work = [&](int j0, int j1) {
+    int miss = 0;
+    for (int j = j0; j < j1; ++j) {
+      const auto js = std::size_t(j);
+      const Vec2<S> d = rs.dir(js);
+      const Vec2<S> from = rs.centre + r_out * d;
+      const S zfl = rs.fl_at_ray(j, 2);
+      S rho_beneath = rs.rho_first[js];
+      for (int b = 1; b <= K + 1; ++b) {
+        const S u = b <= K ? S(b - 1) + S(j) / S(N) : S(K);
+        const S z = zfl + u / S(K) * (z_top[js] - zfl);
+        const auto lam = push(from, rs.centre, z);
+        S rho = rho_beneath;
+        const Eigen::Index row = Eigen::Index(b) * N + j;
+        if (lam) {
+          const S rho_c = r_out * (S(1) - *lam);
+          if (rho_c <= rho_beneath) {
+            rho = rho_c;
+            L.contact[std::size_t(row)] = 1;
+          } else if (rho_c - rho_beneath > opt.protection_tolerance_mm) {
+            const Vec2<S> xy = rs.centre + rho_beneath * d;
+            const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
+            if (pen > opt.protection_tolerance_mm) L.penetration_mm[std::size_t(row)] = pen;
+          } else {
+            L.contact[std::size_t(row)] = 1;   // touching within the tolerance
+          }
+        } else {
+          ++miss;
+        }
+        const Vec2<S> xy = rs.centre + rho * d;
+        L.points.row(row) << xy.x(), xy.y(), z;
+        rho_beneath = rho;
+      }
+    }
+    missed += miss;
+  };
+  const int T = std::max(1, std::min(opt.threads, N / 16 + 1));
+  if (T == 1) {
+    work(0, N);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < T; ++t) pool.emplace_back(work, N * t / T, N * (t + 1) / T);
+    for (auto& th : pool) th.join();
+  }
+  L.missed_contacts = missed.load();
+  for (const S p : L.penetration_mm)
+    if (p > 0) {
+      ++L.protection_points;
+      L.max_penetration_mm = std::max(L.max_penetration_mm, p);
+    }
+  return L;
+}
+
+}  // namespace toothprep

@@ -1,0 +1,11 @@
+# The pybind11 module `toothprep`, built against Debian's /usr/bin/python3 (python3-dev, python3-numpy).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(pybind11 CONFIG REQUIRED)
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+pybind11_add_module(toothprep_python ${sources})
+set_target_properties(toothprep_python PROPERTIES OUTPUT_NAME toothprep LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(toothprep_python PRIVATE toothprep::core toothprep::safety)

@@ -1,0 +1,77 @@
+"""Python bindings: meshes as numpy arrays, analysis, planning, simulation and evaluation on a phantom molar."""
+import os
+import tempfile
+
+import numpy as np
+import pytest
+
+import toothprep as tp
+
+
+@pytest.fixture(scope="module")
+def molar():
+    return tp.phantom("molar", seed=3, resolution_mm=0.3)
+
+
+def test_mesh_roundtrip_through_a_file(molar):
+    V, F = molar["prepared"]
+    assert V.dtype == np.float64 and V.shape[1] == 3 and F.dtype == np.int32
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "prep.ply")
+        tp.write_mesh(path, V, F)
+        V2, F2 = tp.read_mesh(path)
+    np.testing.assert_allclose(V2, V, atol=0)
+    np.testing.assert_array_equal(F2, F)
+
+
+def test_bad_file_raises_ioerror_naming_it():
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "truncated.stl")
+        with open(path, "wb") as f:
+            f.write(b"\0" * 80 + (1000).to_bytes(4, "little") + b"\0" * 10)
+        with pytest.raises(OSError, match="truncated.stl"):
+            tp.read_mesh(path)
+
+
+def test_prepared_tooth_has_one_boundary_loop_equal_to_the_finishing_line(molar):
+    V, F = molar["prepared"]
+    loops = tp.boundary_loops(V, F)
+    assert len(loops) == 1
+    assert len(loops[0]) == len(molar["finishing_line"])
+
+
+def test_analysis_finds_the_insertion_axis_within_one_degree(molar):
+    V, F = molar["prepared"]
+    a = tp.analyse(V, F, tooth="molar", outward=molar["outward"])
+    cos = float(np.dot(a["tool_axis"], molar["insertion_axis"]))
+    assert np.degrees(np.arccos(min(1.0, cos))) < 1.0
+    assert a["undercut_area_mm2"] == pytest.approx(0.0, abs=1e-9)
+    np.testing.assert_allclose(a["X_ST"][:3, 3], molar["X_ST"][:3, 3], atol=1e-6)
+    assert a["occlusal_axial_found"]
+
+
+def test_plan_simulate_and_evaluate(molar):
+    V, F = molar["prepared"]
+    plan = tp.plan(V, F, tooth="molar", outward=molar["outward"], original=molar["unprepared"])
+    assert len(plan) > 1000
+    pts = plan.points
+    assert pts.shape == (len(plan), 3)
+    # Cumulative time grows and equals the sum of stage times.
+    assert np.all(np.diff(plan.time_s) >= 0)
+    assert plan.total_time_s == pytest.approx(sum(plan.stage_time_s.values()), rel=1e-9)
+    # Yaw is orthogonal to the bur axis and points out of the mouth.
+    assert np.max(np.abs(plan.yaw @ plan.axis)) < 1e-9
+    assert np.min(plan.yaw @ molar["outward"]) > 0
+    sim = tp.simulate(plan, *molar["unprepared"], neighbours=molar["neighbours"], resolution_mm=0.05)
+    assert sim["removed_mm3"] > 10
+    assert sim["neighbour_intersection_mm3"] == 0
+    ev = tp.evaluate(V, F, sim["V"], sim["F"])
+    assert ev["best_fit"]["rmse_mm"] < 0.1
+    assert "material left" in ev["convention"]
+
+
+def test_bad_arrays_are_rejected():
+    with pytest.raises(ValueError):
+        tp.analyse(np.zeros((3, 2)), np.zeros((1, 3), dtype=np.int32))
+    with pytest.raises(ValueError):
+        tp.boundary_loops(np.zeros((3, 3)), np.array([[0, 1, 5]], dtype=np.int32))

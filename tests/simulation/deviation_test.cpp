@@ -1,0 +1,119 @@
+// Signed deviation, its statistics and the deviation map on smooth phantoms with known answers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "simulation/shapes.hpp"
+#include "toothprep/io/ply.hpp"
+#include "toothprep/simulation/deviation.hpp"
+#include "toothprep/simulation/deviation_map.hpp"
+
+using namespace toothprep;
+using namespace toothprep::simulation;
+
+namespace {
+TriMesh<double> offset_along_normals(const TriMesh<double>& m, double d) {
+  TriMesh<double> o = m;
+  const auto N = sim_test::vertex_normals(m);
+  o.V += d * N;
+  return o;
+}
+}  // namespace
+
+// A mesh against itself: every area-uniform sample lies on the mesh, so every deviation is 0.
+TEST(Deviation, MeshAgainstItselfIsZero) {
+  const auto m = sim_test::blob(4);
+  const auto r = signed_deviation<double>(m, m);
+  EXPECT_EQ(r.stats.count, 20000u);
+  EXPECT_LT(r.stats.rmse_mm, 1e-12);
+  EXPECT_LT(std::max(std::abs(r.stats.min_mm), std::abs(r.stats.max_mm)), 1e-12);
+  EXPECT_EQ(r.convention, std::string(kDeviationConvention));
+}
+
+// A sphere of radius 5 (20480 faces) against its copy offset by +0.1 mm along the vertex normals:
+// +0.1 (material left) everywhere to 1e-3; offset by −0.1: −0.1 (over-reduction).
+TEST(Deviation, OffsetSphereGivesOffset) {
+  TriMesh<double> m = sim_test::unit_icosphere(5);
+  m.V *= 5.0;
+  for (double off : {0.1, -0.1}) {
+    const auto o = offset_along_normals(m, off);
+    for (auto mode : {SampleMode::area_uniform, SampleMode::vertices}) {
+      const auto r = signed_deviation<double>(m, o, Isometry3<double>::Identity(), SamplingOptions<double>{.mode = mode});
+      EXPECT_NEAR(r.stats.min_mm, off, 1e-3);
+      EXPECT_NEAR(r.stats.max_mm, off, 1e-3);
+      EXPECT_NEAR(r.stats.rmse_mm, 0.1, 1e-3);
+      EXPECT_NEAR(r.stats.p90_abs_mm, 0.1, 1e-3);
+      EXPECT_NEAR(r.stats.mean_mm, off, 1e-3);
+    }
+  }
+}
+
+// The smooth blob offset along its normals by 0.1 mm: 0.1 ± 1e-3 as well (curvature varies).
+TEST(Deviation, OffsetBlobGivesOffset) {
+  const auto m = sim_test::blob(5);
+  const auto r = signed_deviation<double>(m, offset_along_normals(m, 0.1));
+  EXPECT_NEAR(r.stats.min_mm, 0.1, 1e-3);
+  EXPECT_NEAR(r.stats.max_mm, 0.1, 1e-3);
+}
+
+// Statistics by hand: values {-0.3, -0.1, 0, 0.1, 0.2, 0.4, 0.5, 0.6, 0.7, 1.0}.
+TEST(Deviation, StatsByHand) {
+  const std::vector<double> v{-0.3, -0.1, 0, 0.1, 0.2, 0.4, 0.5, 0.6, 0.7, 1.0};
+  const auto st = deviation_stats(v, {}, 0.5, 10);
+  EXPECT_EQ(st.count, 10u);
+  EXPECT_DOUBLE_EQ(st.min_mm, -0.3);
+  EXPECT_DOUBLE_EQ(st.max_mm, 1.0);
+  double s2 = 0;
+  for (double x : v) s2 += x * x;
+  EXPECT_NEAR(st.rmse_mm, std::sqrt(s2 / 10), 1e-15);
+  EXPECT_DOUBLE_EQ(st.p90_abs_mm, 0.7);   // 9th of 10 sorted |values|
+  EXPECT_EQ(st.histogram.above, 3u);      // 0.6, 0.7, 1.0
+  EXPECT_EQ(st.histogram.below, 0u);
+  std::size_t total = st.histogram.below + st.histogram.above;
+  for (auto c : st.histogram.counts) total += c;
+  EXPECT_EQ(total, 10u);
+  EXPECT_EQ(st.histogram.edges_mm.size(), 11u);
+}
+
+// Same seed, same samples; exclusion by points removes the samples near them.
+TEST(Deviation, SeededAndExclusion) {
+  const auto m = sim_test::blob(3);
+  const auto a = sample_surface<double>(m, SamplingOptions<double>{.samples = 500, .seed = 3});
+  const auto b = sample_surface<double>(m, SamplingOptions<double>{.samples = 500, .seed = 3});
+  EXPECT_TRUE(a.points == b.points);
+  const AabbTree<double> tree(m);
+  DeviationOptions<double> opt;
+  opt.exclude_points = {Vec3<double>(a.points.row(0).transpose())};
+  opt.exclude_radius_mm = 1.0;
+  const auto r = signed_deviation(a, tree, Isometry3<double>::Identity(), opt);
+  EXPECT_FALSE(r.used[0]);
+  EXPECT_LT(r.stats.count, 500u);
+  EXPECT_GT(r.stats.count, 400u);
+}
+
+// The map colours the offset sphere uniformly red (material left) at +range and writes a PLY.
+TEST(DeviationMap, ColoursLegendAndPly) {
+  TriMesh<double> m = sim_test::unit_icosphere(3);
+  m.V *= 5.0;
+  const AabbTree<double> tree(offset_along_normals(m, 0.3));
+  const auto map = deviation_map(m, tree, Isometry3<double>::Identity(), DeviationMapOptions<double>{.range_mm = 0.3});
+  ASSERT_EQ(map.colours.rows(), m.V.rows());
+  for (Eigen::Index i = 0; i < map.colours.rows(); ++i) {
+    EXPECT_NEAR(int(map.colours(i, 0)), 180, 1);
+    EXPECT_NEAR(int(map.colours(i, 2)), 38, 1);
+  }
+  ASSERT_EQ(map.legend.size(), 7u);
+  EXPECT_DOUBLE_EQ(map.legend.front().value_mm, -0.3);
+  EXPECT_EQ(map.legend.front().rgb, (std::array<std::uint8_t, 3>{59, 76, 192}));
+  EXPECT_EQ(map.legend[3].rgb, (std::array<std::uint8_t, 3>{221, 221, 221}));
+  EXPECT_NE(map.legend_text.find("over-reduction"), std::string::npos);
+  EXPECT_EQ(deviation_colour(-1.0, 0.3), (std::array<std::uint8_t, 3>{59, 76, 192}));   // clamped
+  const auto path = std::filesystem::temp_directory_path() / "toothprep_simulation_map_test.ply";
+  write_deviation_map_ply(path, m, map);
+  const auto back = read_ply_with_colours(path);
+  EXPECT_EQ(back.mesh.V.rows(), m.V.rows());
+  ASSERT_EQ(back.colours.rows(), m.V.rows());
+  EXPECT_EQ(int(back.colours(0, 0)), int(map.colours(0, 0)));
+  std::filesystem::remove(path);
+  std::filesystem::remove(path.string() + ".legend.txt");
+}
