@@ -79,3 +79,4 @@ void BM_AabbRay(benchmark::State& state) {
 BENCHMARK(BM_AabbRay)->DenseRange(0, 2);
 
 }  // namespace
+BENCHMARK_MAIN();

@@ -230,3 +230,4 @@ void BM_DropVertexTest(benchmark::State& state) {
 BENCHMARK(BM_DropVertexTest);
 
 }  // namespace
+BENCHMARK_MAIN();

@@ -86,8 +86,8 @@ void BM_ReadMeshStlWelded(benchmark::State& state) {
 }
 
 void BM_ParseStlInMemory(benchmark::State& state) {
-  const std::string bytes = io_detail::read_file(files(state.range(0)).stl);
-  for (auto _ : state) benchmark::DoNotOptimize(parse_stl(bytes, "bench.stl"));
+  const auto bytes = io_detail::read_file(files(state.range(0)).stl);
+  for (auto _ : state) benchmark::DoNotOptimize(parse_stl(bytes.view(), "bench.stl"));
   state.SetItemsProcessed(state.iterations() * files(state.range(0)).triangles);
 }
 

@@ -24,3 +24,9 @@ target_link_libraries(toothprep PRIVATE toothprep::core toothprep::safety CLI11:
 target_compile_definitions(toothprep PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}")
 set_source_files_properties(${THREE_CPP} PROPERTIES COMPILE_OPTIONS "-w")
 install(TARGETS toothprep)
+
+if(TOOTHPREP_BUILD_TESTS)
+  add_test(NAME cli_end_to_end
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:toothprep> ${PROJECT_SOURCE_DIR}/tests/data ${CMAKE_CURRENT_BINARY_DIR}/cli_test)
+  set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 900)
+endif()

@@ -99,7 +99,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
     robot::StandaloneProgramOptions so;
     so.X_FC = hp.X_FH();
     so.header_comment = nominal ? "NOMINAL registration (tooth 300 mm in front of the base): for the simulator only" : "registration: " + *job.registration_path;
-    write_script((job.out / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
+    robot::write_script((job.out / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
   }
 
   const auto& s = plan.summary;

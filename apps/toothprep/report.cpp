@@ -260,12 +260,16 @@ std::string render_report(const ReportInput& in) {
   h << R"JS(<script>
 (function(){
   var view = document.getElementById('view');
-  if (!window.THREE) { view.textContent = '3D view unavailable: three.js was not installed when toothprep was built.'; return; }
+  if (!window.THREE) { view.textContent = '3D view unavailable: three.js was not installed when toothprep was built.'; document.body.setAttribute('data-ready', 'no-three'); return; }
+  window.addEventListener('error', function(e){ document.body.setAttribute('data-view-error', String(e.message)); });
   var T = window.THREE, data = JSON.parse(document.getElementById('scene-data').textContent);
   function b64(s, Type){ var bin = atob(s), u = new Uint8Array(bin.length); for (var i=0;i<bin.length;i++) u[i]=bin.charCodeAt(i); return new Type(u.buffer); }
   var scene = new T.Scene(); scene.background = new T.Color(0xf4f4f4);
   var camera = new T.PerspectiveCamera(40, view.clientWidth / view.clientHeight, 0.1, 5000);
-  var renderer = new T.WebGLRenderer({antialias:true, preserveDrawingBuffer:true});
+  var renderer;
+  try { renderer = new T.WebGLRenderer({antialias:true, preserveDrawingBuffer:true}); }
+  catch (e) { view.textContent = '3D view unavailable: this browser gave no WebGL context (' + e.message + ')';
+              document.body.setAttribute('data-view-error', 'webgl: ' + e.message); document.body.setAttribute('data-ready', 'no-webgl'); return; }
   renderer.setSize(view.clientWidth, view.clientHeight); view.appendChild(renderer.domElement);
   scene.add(new T.AmbientLight(0xffffff, 0.6)); var sun = new T.DirectionalLight(0xffffff, 0.9); sun.position.set(1,2,3); scene.add(sun);
   var root = new T.Group(); scene.add(root);
@@ -321,7 +325,15 @@ std::string render_report(const ReportInput& in) {
   document.getElementById('show-scan').addEventListener('change', function(e){ if (scanMesh) scanMesh.visible = e.target.checked; render(); });
   document.getElementById('show-design').addEventListener('change', function(e){ if (design) design.visible = e.target.checked; render(); });
   placeHandpiece(0); render();
-  window.toothprepReportReady = true;
+  // Self-check for tests and users: how many distinct colours did the 3D view draw?
+  try {
+    var c2 = document.createElement('canvas'); c2.width = 64; c2.height = 64;
+    var g2 = c2.getContext('2d'); g2.drawImage(renderer.domElement, 0, 0, 64, 64);
+    var px = g2.getImageData(0, 0, 64, 64).data, seen = {};
+    for (var k = 0; k < px.length; k += 4) seen[px[k] + ',' + px[k+1] + ',' + px[k+2]] = 1;
+    document.body.setAttribute('data-view-colours', String(Object.keys(seen).length));
+  } catch (e) { document.body.setAttribute('data-view-error', String(e)); }
+  document.body.setAttribute('data-ready', '1');
 })();
 </script>
 </body></html>

@@ -22,7 +22,7 @@ if(TOOTHPREP_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ur3e_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
-  add_executable(test_ur3e ${ur3e_test_sources})
+  add_executable(test_ur3e ${ur3e_test_sources} fuzz/rtde_parser_fuzz.cpp)
   target_link_libraries(test_ur3e PRIVATE toothprep_ur3e toothprep::core GTest::gtest GTest::gtest_main toothprep_warnings)
   target_include_directories(test_ur3e PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(test_ur3e PRIVATE TOOTHPREP_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
@@ -31,8 +31,8 @@ if(TOOTHPREP_BUILD_TESTS)
 
   # The binaries end to end: the simulator on free ports, the executable against it (loopback only).
   add_test(NAME ur3e_cli_dry_run
-    COMMAND ${CMAKE_COMMAND} -DUR3E=$<TARGET_FILE:toothprep-ur3e> -DURSIM=$<TARGET_FILE:toothprep-ursim>
-            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_test -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_test.cmake)
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:toothprep-ur3e> $<TARGET_FILE:toothprep-ursim>
+            ${CMAKE_CURRENT_BINARY_DIR}/cli_test)
   set_tests_properties(ur3e_cli_dry_run PROPERTIES LABELS ur3e TIMEOUT 120)
 
   # libFuzzer target for the RTDE frame parser and decoders (clang only), run for a bounded time.

@@ -7,5 +7,6 @@
 #include "toothprep/core/error.hpp"
 #include "toothprep/core/tolerances.hpp"
 #include "toothprep/core/tooth_kind.hpp"
+#include "toothprep/io.hpp"
 #include "toothprep/mesh.hpp"
 #include "toothprep/planning/toolpath.hpp"

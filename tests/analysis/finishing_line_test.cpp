@@ -209,7 +209,9 @@ TEST(FinishingLinePhantom, EqualsTheGeneratedPolylineToOneNanometre) {
         double worst = 0;
         for (Eigen::Index i = 0; i < n; ++i) worst = std::max(worst, (fl.points.row((i + shift) % n) - G.row(i)).norm());
         EXPECT_LT(worst, 1e-6) << what << (with_axis ? " (axis)" : " (no axis)");
-        if (!with_axis) EXPECT_LT(angle_deg(fl.axis, pc.insertion_axis_S), 30.0) << what;  // the margin's own plane
+        if (!with_axis) {
+          EXPECT_LT(angle_deg(fl.axis, pc.insertion_axis_S), 30.0) << what;  // the margin's own plane
+        }
       }
     }
 }

@@ -103,3 +103,56 @@ TEST(OcclusalAxialSplit, FlatDiscHasNoLineAngle) {
   EXPECT_EQ(s.shoulder_faces, static_cast<int>(m.F.rows()));
   EXPECT_THROW(occlusal_axial_split(m, fl, Isometry3<double>::Identity(), OcclusalAxialOptions<double>{.planes = 4}), InputError);
 }
+
+// ---- Phantom cases (analysis/phantoms.hpp): molars and premolars, tilts 0°, 12.5°, 25°, arbitrary
+// scan frames, the whole pipeline (estimated axis, finishing line, tooth frame), with and without
+// 0.02 mm Gaussian vertex noise.
+#include "analysis/phantoms.hpp"
+#include "toothprep/analysis/tool_axis.hpp"
+#include "toothprep/analysis/tooth_frame.hpp"
+
+namespace {
+double distance_to_closed_polyline(const Eigen::Vector3d& p, const MatX3<double>& P) {
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector3d a = P.row(i).transpose(), b = P.row((i + 1) % P.rows()).transpose();
+    const Eigen::Vector3d d = b - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - p).norm());
+  }
+  return best;
+}
+}  // namespace
+
+TEST(OcclusalAxialSplitPhantom, LoopWithinPointThreeMillimetresOfTheGeneratedEdge) {
+  for (ToothKind kind : {ToothKind::molar, ToothKind::premolar})
+    for (int t = 0; t < 3; ++t)
+      for (const double sigma : {0.0, 0.02}) {
+        const auto& pc = phantom_case(kind, t);
+        const std::string what = std::string(to_string(kind)) + " tilt " + std::to_string(kTilts[t]) + " noise " + std::to_string(sigma);
+        const auto m = sigma > 0 ? noisy(pc.prepared, sigma, 100 + static_cast<std::uint64_t>(t)) : pc.prepared;
+        const auto ax = tool_axis(m, face_geometry(m));
+        const auto fl = finishing_line(m, build_topology(m), ax.axis);
+        const auto tf = tooth_frame(m, fl, ax.axis, kind, Vec3<double>(pc.outward_S));
+        const auto s = occlusal_axial_split(m, fl, tf.X_ST);
+        ASSERT_TRUE(s.found) << what;
+        const auto& E = pc.occlusal_axial_edge_S;
+        double to_loop = 0, to_edge = 0;
+        for (Eigen::Index i = 0; i < E.rows(); ++i) to_loop = std::max(to_loop, distance_to_closed_polyline(E.row(i).transpose(), s.loop_S));
+        for (Eigen::Index i = 0; i < s.loop_S.rows(); ++i) to_edge = std::max(to_edge, distance_to_closed_polyline(s.loop_S.row(i).transpose(), E));
+        EXPECT_LT(to_loop, 0.3) << what;
+        EXPECT_LT(to_edge, 0.3) << what;
+        // Labels agree with the generator's regions (its line-angle fillet may go either way).
+        int agree = 0, judged = 0;
+        for (std::size_t f = 0; f < s.labels.size(); ++f) {
+          const auto reg = pc.prepared_face_region[f];
+          if (reg == phantom::PreparedRegion::line_angle) continue;
+          ++judged;
+          const SurfaceLabel want = reg == phantom::PreparedRegion::shoulder ? SurfaceLabel::shoulder
+                                    : reg == phantom::PreparedRegion::occlusal ? SurfaceLabel::occlusal
+                                                                               : SurfaceLabel::axial;
+          agree += s.labels[f] == want;
+        }
+        EXPECT_GT(static_cast<double>(agree) / judged, sigma > 0 ? 0.97 : 0.995) << what;
+      }
+}

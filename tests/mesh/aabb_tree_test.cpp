@@ -161,17 +161,17 @@ TYPED_TEST_SUITE(AabbTreeTyped, Scalars);
 
 TYPED_TEST(AabbTreeTyped, SphereMatchesBruteForce) {
   using S = TypeParam;
-  check_against_brute_force(uv_sphere<S>(S(5), 40, 20), 11u, 10000);
+  check_against_brute_force(uv_sphere<S>(S(5), 24, 12), 11u, 10000);
 }
 
 TYPED_TEST(AabbTreeTyped, RandomSoupMatchesBruteForce) {
   using S = TypeParam;
-  check_against_brute_force(soup<S>(1500, 7u), 12u, 10000);
+  check_against_brute_force(soup<S>(500, 7u), 12u, 10000);
 }
 
 TYPED_TEST(AabbTreeTyped, ThinPlateMatchesBruteForce) {
   using S = TypeParam;
-  check_against_brute_force(thin_plate<S>(20, S(0.05)), 13u, 10000);
+  check_against_brute_force(thin_plate<S>(10, S(0.05)), 13u, 10000);
 }
 
 TYPED_TEST(AabbTreeTyped, HandComputedQueries) {

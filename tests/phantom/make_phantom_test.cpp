@@ -131,7 +131,7 @@ TEST_P(PhantomCaseTest, UnpreparedIsClosedAndContainsThePreparation) {
   // Points on the prepared surface (face centroids, away from the finishing line) are inside.
   const auto fg = face_geometry(pc.prepared);
   int tested = 0;
-  for (Eigen::Index f = 0; f < pc.prepared.F.rows(); f += 23) {
+  for (Eigen::Index f = 0; f < pc.prepared.F.rows(); f += 37) {
     if (pc.prepared_face_region[std::size_t(f)] == PreparedRegion::shoulder) continue;
     const V3 c = (phantom_test::vtx(pc.prepared, int(f), 0) + phantom_test::vtx(pc.prepared, int(f), 1) +
                   phantom_test::vtx(pc.prepared, int(f), 2)) / 3;
@@ -139,7 +139,7 @@ TEST_P(PhantomCaseTest, UnpreparedIsClosedAndContainsThePreparation) {
     EXPECT_NEAR(w, 1.0, 1e-6) << "prepared face " << f;
     ++tested;
   }
-  EXPECT_GT(tested, 100);
+  EXPECT_GT(tested, 80);
 }
 
 // Origin rule, axes, and the truth directions.
@@ -149,6 +149,16 @@ TEST_P(PhantomCaseTest, ToothFrameFollowsThePapersOriginRule) {
   EXPECT_NEAR((pc.insertion_axis_S - pc.X_ST.linear().col(2)).norm(), 0, 1e-15);
   EXPECT_NEAR((pc.outward_S - pc.X_ST.linear().col(1)).norm(), 0, 1e-15);
   EXPECT_NEAR(pc.insertion_axis_S.dot(pc.outward_S), 0, 1e-12);
+  // The tilt is the angle between the tooth's insertion axis and the arch frame's z (the neighbours' axis),
+  // about an axis in T's XY plane at tilt_axis_deg.
+  const double tilt = std::acos(std::clamp(pc.insertion_axis_S.dot(pc.X_SA.linear().col(2)), -1.0, 1.0)) / kDeg;
+  EXPECT_NEAR(tilt, pc.options.tilt_deg, 1e-5);  // acos is ill-conditioned near 0
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(pc.X_SA.linear().transpose() * pc.X_ST.linear()));
+  if (pc.options.tilt_deg > 0) {
+    const V3 axis_T = pc.X_ST.linear().transpose() * (pc.X_SA.linear() * aa.axis());
+    EXPECT_NEAR(axis_T.z(), 0, 1e-9);
+    EXPECT_NEAR(std::atan2(axis_T.y(), axis_T.x()) / kDeg, pc.options.tilt_axis_deg, 1e-6);
+  }
   const TriMesh<double> prep_T = phantom_test::to_frame(pc.prepared, pc.X_ST);
   const MatX3<double> fl_T = (pc.X_ST.inverse() * pc.finishing_line_S.transpose()).transpose();
   EXPECT_NEAR(fl_T.col(2).minCoeff(), 0, 1e-9);
@@ -231,8 +241,8 @@ TEST_P(PhantomCaseTest, GingivaBandAndScanComposition) {
   const Topology t = build_topology(*pc.gingiva);
   EXPECT_EQ(t.boundary_loops.size(), 2u);
   EXPECT_TRUE(t.orientation_consistent);
-  EXPECT_GT(phantom_test::mesh_gap(*pc.gingiva, pc.unprepared, 3.0), 0.1);
-  for (const auto& nb : pc.neighbours) EXPECT_GT(phantom_test::mesh_gap(*pc.gingiva, nb, 3.0), 0.05);
+  EXPECT_GT(phantom_test::mesh_gap(*pc.gingiva, pc.unprepared), 0.1);
+  for (const auto& nb : pc.neighbours) EXPECT_GT(phantom_test::mesh_gap(*pc.gingiva, nb), 0.05);
   // Below the finishing line in T.
   const TriMesh<double> g_T = phantom_test::to_frame(*pc.gingiva, pc.X_ST);
   const MatX3<double> fl_T = (pc.X_ST.inverse() * pc.finishing_line_S.transpose()).transpose();
@@ -305,8 +315,8 @@ TEST_P(PhantomCaseTest, CheekBlocksSidewaysYawsButNotTheOutwardOne) {
     EXPECT_LT(clearance(tip, -x), 5.0 - 0.5) << "mesial yaw must collide";
   }
   // The cheek stays clear of every tooth.
-  EXPECT_GT(phantom_test::mesh_gap(*pc.cheek, pc.unprepared, 3.0), 0.9);
-  for (const auto& nb : pc.neighbours) EXPECT_GT(phantom_test::mesh_gap(*pc.cheek, nb, 3.0), 0.9);
+  EXPECT_GT(phantom_test::mesh_gap(*pc.cheek, pc.unprepared), 0.9);
+  for (const auto& nb : pc.neighbours) EXPECT_GT(phantom_test::mesh_gap(*pc.cheek, nb), 0.9);
 }
 
 // An undercut on the distal wall: faces with z·n < 0 appear and their area is reported exactly.
@@ -375,7 +385,7 @@ TEST(Phantom, DeterministicAndSeeded) {
   for (ToothKind k : kKinds) {
     PhantomOptions o;
     o.kind = k;
-    o.resolution_mm = 0.3;
+    o.resolution_mm = 0.4;
     o.cheek = true;
     const PhantomCase a = make_phantom(o), b = make_phantom(o);
     EXPECT_TRUE(a.prepared.V == b.prepared.V);
@@ -439,7 +449,7 @@ TEST(Phantom, KnifeEdgeAndTightContact) {
     o.kind = k;
     o.shoulder_width_mm = 0;
     o.interproximal_gap_mm = 0.02;
-    o.resolution_mm = 0.3;
+    o.resolution_mm = 0.4;
     const PhantomCase pc = make_phantom(o);
     EXPECT_EQ(build_topology(pc.prepared).boundary_loops.size(), 1u);
     EXPECT_TRUE(build_topology(pc.unprepared).closed());

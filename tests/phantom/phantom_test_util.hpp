@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "toothprep/core/eigen_types.hpp"
+#include "toothprep/mesh/aabb_tree.hpp"
 #include "toothprep/mesh/tri_mesh.hpp"
 
 namespace phantom_test {
@@ -72,39 +73,47 @@ inline double segment_segment(const V3& p, const V3& q, const V3& r, const V3& s
   return best;
 }
 
-/// Exact distance between two non-intersecting meshes restricted to faces within `slab` of the region
-/// between them along x (brute force over the remaining pairs).
-inline double mesh_gap(const TriMesh<double>& A, const TriMesh<double>& B, double slab = 1.5) {
-  Eigen::AlignedBox3d ba, bb;
-  for (Eigen::Index i = 0; i < A.V.rows(); ++i) ba.extend(V3(A.V.row(i).transpose()));
-  for (Eigen::Index i = 0; i < B.V.rows(); ++i) bb.extend(V3(B.V.row(i).transpose()));
-  Eigen::AlignedBox3d ea = bb, eb = ba;
-  ea.min().array() -= slab; ea.max().array() += slab;
-  eb.min().array() -= slab; eb.max().array() += slab;
-  auto pick = [](const TriMesh<double>& m, const Eigen::AlignedBox3d& box) {
+/// Exact distance between two non-intersecting meshes. Vertex-to-surface distances both ways (with the
+/// library's AabbTree) give an upper bound d_v; only faces having a vertex within d_v + (longest edge) of
+/// the other mesh can hold the closest pair, and those pairs are compared by brute force
+/// (vertex-triangle and edge-edge, written independently of the generator).
+inline double mesh_gap(const TriMesh<double>& A, const TriMesh<double>& B) {
+  const toothprep::AabbTree<double> ta(A), tb(B);
+  std::vector<double> da(std::size_t(A.V.rows())), db(std::size_t(B.V.rows()));
+  double dv = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < A.V.rows(); ++i) dv = std::min(dv, da[std::size_t(i)] = std::sqrt(tb.closest_point(V3(A.V.row(i).transpose())).sq_distance));
+  for (Eigen::Index i = 0; i < B.V.rows(); ++i) dv = std::min(dv, db[std::size_t(i)] = std::sqrt(ta.closest_point(V3(B.V.row(i).transpose())).sq_distance));
+  auto longest = [](const TriMesh<double>& m) {
+    double l = 0;
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) l = std::max(l, (vtx(m, int(f), k) - vtx(m, int(f), (k + 1) % 3)).norm());
+    return l;
+  };
+  auto pick = [](const TriMesh<double>& m, const std::vector<double>& d, double lim) {
     std::vector<int> fs;
-    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-      Eigen::AlignedBox3d fb;
-      for (int k = 0; k < 3; ++k) fb.extend(vtx(m, int(f), k));
-      if (fb.intersects(box)) fs.push_back(int(f));
-    }
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      if (std::min({d[std::size_t(m.F(f, 0))], d[std::size_t(m.F(f, 1))], d[std::size_t(m.F(f, 2))]}) <= lim) fs.push_back(int(f));
     return fs;
   };
-  const auto fa = pick(A, ea), fb = pick(B, eb);
-  double best = std::numeric_limits<double>::infinity();
+  const auto fa = pick(A, da, dv + longest(A) + 1e-9), fb = pick(B, db, dv + longest(B) + 1e-9);
+  double best = dv;
+  auto box = [](const TriMesh<double>& m, int f) {
+    Eigen::AlignedBox3d b;
+    for (int k = 0; k < 3; ++k) b.extend(vtx(m, f, k));
+    return b;
+  };
+  std::vector<Eigen::AlignedBox3d> boxb;
+  for (int j : fb) boxb.push_back(box(B, j));
   for (int i : fa) {
-    const V3 a0 = vtx(A, i, 0), a1 = vtx(A, i, 1), a2 = vtx(A, i, 2);
-    Eigen::AlignedBox3d boxa;
-    boxa.extend(a0); boxa.extend(a1); boxa.extend(a2);
-    for (int j : fb) {
-      const V3 b0 = vtx(B, j, 0), b1 = vtx(B, j, 1), b2 = vtx(B, j, 2);
-      Eigen::AlignedBox3d boxb;
-      boxb.extend(b0); boxb.extend(b1); boxb.extend(b2);
-      if (boxa.exteriorDistance(boxb) >= best) continue;
-      const V3 as[3] = {a0, a1, a2}, bs[3] = {b0, b1, b2};
+    const V3 as[3] = {vtx(A, i, 0), vtx(A, i, 1), vtx(A, i, 2)};
+    const Eigen::AlignedBox3d ba = box(A, i);
+    for (std::size_t jj = 0; jj < fb.size(); ++jj) {
+      if (ba.exteriorDistance(boxb[jj]) >= best) continue;
+      const int j = fb[jj];
+      const V3 bs[3] = {vtx(B, j, 0), vtx(B, j, 1), vtx(B, j, 2)};
       for (int k = 0; k < 3; ++k) {
-        best = std::min(best, point_triangle(as[k], b0, b1, b2));
-        best = std::min(best, point_triangle(bs[k], a0, a1, a2));
+        best = std::min(best, point_triangle(as[k], bs[0], bs[1], bs[2]));
+        best = std::min(best, point_triangle(bs[k], as[0], as[1], as[2]));
         for (int l = 0; l < 3; ++l) best = std::min(best, segment_segment(as[k], as[(k + 1) % 3], bs[l], bs[(l + 1) % 3]));
       }
     }

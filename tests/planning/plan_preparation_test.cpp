@@ -104,7 +104,8 @@ TEST(PlanPreparation, BallEndCutterOnTheSyntheticMolar) {
   opt.prefinish = false;
   const auto res = plan_preparation(mesh, in, opt);
   test::check_plan(res, mesh, in.finishing_line_S, 4.4, opt, "ball-end synthetic molar");
-  const std::vector<Segment> expect{Segment::entry, Segment::link, Segment::axial, Segment::transition, Segment::occlusal, Segment::exit};
+  // Without pre-finishing the entry descends straight onto the first layer.
+  const std::vector<Segment> expect{Segment::entry, Segment::axial, Segment::transition, Segment::occlusal, Segment::exit};
   EXPECT_EQ(stage_sequence(res.toolpath), expect);
 }
 
@@ -133,7 +134,9 @@ TEST_P(PhantomPlan, InvariantsHold) {
   const bool posterior = is_posterior(po.kind);
   EXPECT_EQ(std::find(seq.begin(), seq.end(), Segment::occlusal) != seq.end(), posterior);
   EXPECT_EQ(std::find(seq.begin(), seq.end(), Segment::transition) != seq.end(), posterior);
-  if (!posterior) EXPECT_GE(res.diagnostics.prefinishing_runs, 4);   // 2 proximal + labial/lingual passes
+  if (!posterior) {
+    EXPECT_GE(res.diagnostics.prefinishing_runs, 4);   // 2 proximal + labial/lingual passes
+  }
   EXPECT_GT(res.toolpath.total_time_s(), 60.0);
   // Never further out than the neighbours allow: every cutting point below the stock top keeps
   // the whole bur inside the finishing line, so at least the gap away from the neighbours.

@@ -51,6 +51,7 @@ class FakeConnection : public RobotConnection {
       }
     }
     state_.runtime_state = running_ ? ur::runtime_playing : ur::runtime_stopped;
+    state_.command_echo = static_cast<std::int32_t>(cmd_);
     if (hook) hook(state_, cycle);
     out = state_;
     if (closed_) return {ReadStatus::closed, "closed by test"};

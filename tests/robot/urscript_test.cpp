@@ -33,6 +33,8 @@ TEST(ControlProgram, MailboxWatchdogsAndStop) {
   EXPECT_NE(s.find("write_output_integer_register(24, seq)"), std::string::npos);
   // Every `if`/`while`/`def` has its `end`.
   EXPECT_EQ(count(s, "\n  while") + count(s, " if ") + 1, count(s, "end\n"));
+  EXPECT_NE(s.find("elif armed and cmd == 2:"), std::string::npos);   // stale finish/follow ignored until idle
+  EXPECT_NE(s.find("if armed and cmd == 1 and seq != last:"), std::string::npos);
   const std::string s0 = control_program({.register_offset = 0});
   EXPECT_NE(s0.find("read_input_float_register(5)"), std::string::npos);
   EXPECT_THROW(control_program({.register_offset = 43}), InputError);

@@ -45,10 +45,17 @@ TEST(PathClearance, LowerBoundsAndFlagsMatchBruteForce) {
       ASSERT_EQ(got.collision, oracle.collision) << "pose " << i << " part " << w.solid(p).name;
       // Reported distances are certified lower bounds …
       ASSERT_LE(got.distance_mm, oracle.distance_mm + 1e-9) << "pose " << i << " part " << w.solid(p).name;
-      // … and within the resolution of the oracle where the part is within the cull margin.
-      if (oracle.distance_mm < w.cull_margin_mm()) {
-        const double res = opt.abs_resolution_mm + opt.rel_resolution * w.cull_margin_mm();
-        ASSERT_GE(got.distance_mm, oracle.distance_mm - 2 * res - 1e-9) << "pose " << i << " part " << w.solid(p).name;
+      // … equal to the oracle where sampled …
+      if (got.exact) {
+        ASSERT_NEAR(got.distance_mm, oracle.distance_mm, 1e-9) << "pose " << i << " part " << w.solid(p).name;
+      }
+      // … and the clearance flag never misses a pose closer than the clearance (up to the oracle's
+      // tessellation error); it may flag poses up to √2·clearance away (the grown solid's rims).
+      if (oracle.distance_mm < opt.clearance_mm - w.tessellation_error_mm(p) - 1e-9 || oracle.collision) {
+        ASSERT_TRUE(got.below_clearance) << "pose " << i << " part " << w.solid(p).name;
+      }
+      if (oracle.distance_mm > std::sqrt(2.0) * opt.clearance_mm + 1e-9) {
+        ASSERT_FALSE(got.below_clearance) << "pose " << i << " part " << w.solid(p).name;
       }
       collisions += oracle.collision ? 1 : 0;
     }
@@ -69,7 +76,7 @@ TEST(PathClearance, LowerBoundsAndFlagsMatchBruteForce) {
   for (const auto& v : r.violations) {
     EXPECT_LE(v.first, v.at);
     EXPECT_LE(v.at, v.last);
-    EXPECT_LT(v.min_distance_mm, opt.clearance_mm);
+    EXPECT_LT(v.min_distance_mm, opt.clearance_mm + 1e-9);
   }
 }
 

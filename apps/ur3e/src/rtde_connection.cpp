@@ -9,7 +9,7 @@ using namespace rtde;
 std::vector<std::string> state_fields(int R) {
   return {"timestamp", "actual_q", "target_q", "actual_TCP_pose", "robot_mode", "safety_mode", "safety_status",
           "runtime_state", "speed_scaling", "output_int_register_" + std::to_string(R),
-          "output_int_register_" + std::to_string(R + 1)};
+          "output_int_register_" + std::to_string(R + 1), "input_int_register_" + std::to_string(R + 1)};
 }
 
 RtdeConnection::RtdeConnection(RtdeConnectionOptions opt) : opt_(std::move(opt)) {
@@ -75,6 +75,7 @@ robot::ReadResult RtdeConnection::read_state(robot::RobotState& out, double time
   out.speed_scaling = std::get<double>(v[8]);
   out.ack_seq = std::get<std::int32_t>(v[9]);
   out.program_status = static_cast<robot::ProgramStatus>(std::get<std::int32_t>(v[10]));
+  out.command_echo = std::get<std::int32_t>(v[11]);
   return {robot::ReadStatus::fresh, ""};
 }
 

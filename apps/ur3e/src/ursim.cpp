@@ -479,6 +479,7 @@ void UrSim::handle_script_locked(const std::string& text) {
     in_int_updated_[uR + 1] = cycle_;
     stale_ = 0;
     following_ = false;
+    armed_ = false;
     prog_paused_ = false;
     prog_running_ = true;
     runtime_state_ = 2;
@@ -547,6 +548,7 @@ void UrSim::step_locked() {
     const std::int32_t cmd = in_int_[uR + 1];
     const std::int32_t seq = in_int_[uR];
     const double wd_cycles = 500.0 / std::max(rtde_watchdog_hz_, 1e-3);
+    if (cmd == static_cast<int>(robot::ControlCommand::idle)) armed_ = true;
     auto end_program = [&](robot::ProgramStatus st, SimEvent::Kind k, std::string why) {
       out_int_[uR + 1] = static_cast<std::int32_t>(st);
       prog_running_ = false;
@@ -557,11 +559,11 @@ void UrSim::step_locked() {
     if (static_cast<double>(cycle_ - in_int_updated_[uR + 1]) > wd_cycles) {
       end_program(robot::ProgramStatus::commanded_stop, SimEvent::rtde_watchdog_stop,
                   "rtde_set_watchdog: input_int_register_" + std::to_string(R_ + 1) + " not updated");
-    } else if (cmd == static_cast<int>(robot::ControlCommand::finish)) {
-      end_program(robot::ProgramStatus::finished, SimEvent::program_finished, "finish command");
     } else if (cmd == static_cast<int>(robot::ControlCommand::stop)) {
       end_program(robot::ProgramStatus::commanded_stop, SimEvent::commanded_stop, "stop command: stopl");
-    } else if (cmd == static_cast<int>(robot::ControlCommand::follow) && seq != last_seq_) {
+    } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::finish)) {
+      end_program(robot::ProgramStatus::finished, SimEvent::program_finished, "finish command");
+    } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::follow) && seq != last_seq_) {
       pose::JointVector<double> target;
       for (int j = 0; j < 6; ++j) target[j] = in_double_[uR + static_cast<std::size_t>(j)];
       // servoj: follow the target within the joint speed limits.

@@ -3,6 +3,7 @@
 // injected fault stops motion within 2 control cycles with the fault named and no motion command
 // received by the controller after the fault.
 #include "sim_fixture.hpp"
+#include "ur3e/rtde_client.hpp"
 
 using namespace ur3e_test;
 
@@ -181,4 +182,32 @@ TEST(SimExecutor, RetractAlongToothZOnlyWhenAsked) {
   const Vec3<double> p1 = (pose::forward(pose::ur3e<double>(), sim.actual_q()) * so.X_FC).translation();
   EXPECT_NEAR((p1 - p0 - 2.0 * z_B).norm(), 0.0, 1e-6);
   EXPECT_NEAR(res.path_cycles(), std::ceil(0.4 / ur_control_period_s), 1.0);
+}
+
+TEST(SimExecutor, ConsecutiveSessionsIgnoreLeftoverCommands) {
+  auto so = lockstep_options();
+  UrSim sim(so);
+  sim.start();
+  for (int session = 0; session < 3; ++session) {
+    if (session == 2) {
+      // Leave "stop" in the command register, as an aborted session does.
+      toothprep::ur3e::rtde::RtdeClient c;
+      c.connect("127.0.0.1", sim.rtde_port());
+      c.negotiate_protocol();
+      const auto r = c.setup_inputs({"input_int_register_25"});
+      c.start();
+      c.send(r, {std::int32_t{3}});
+      c.setup_outputs({"input_int_register_25"}, 125);
+      toothprep::ur3e::rtde::DataPackage p;
+      for (int k = 0; k < 100; ++k)
+        if (c.receive(p, 1.0) == toothprep::ur3e::rtde::RtdeClient::Status::data && std::get<std::int32_t>(p.values[0]) == 3) break;
+      c.close();
+    }
+    RtdeConnection conn(connection_options(sim));
+    Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
+    Isometry3<double> X0 = pose::forward(pose::ur3e<double>(), sim.actual_q()) * so.X_FC;
+    const auto res = ex.run(ring_path(X0, 0.5, 2.0, 20));
+    ASSERT_TRUE(res.completed) << "session " << session << ": " << to_string(res.fault) << ": " << res.message;
+  }
+  sim.stop();
 }

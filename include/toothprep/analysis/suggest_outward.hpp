@@ -18,7 +18,11 @@
 ///    (the last tooth of a scan), m = n₊ − c.
 /// 4. The side. Two cues, each in [−1, 1] along p = z × m:
 ///    - arch convexity: a dental arch curves around the tongue, so the target stands on the outer
-///      side of the chord through its neighbours: e_arch = tanh(((c − (n₊+n₋)/2)·p) / `arch_scale_mm`);
+///      side of the chord through its neighbours, by a = (c₀ − (n₊+n₋)/2)·p' (a sagitta of 2–3 mm for
+///      posterior teeth): e_arch = sign(a)·tanh(max(0, |a| − `arch_deadband_mm`) / `arch_scale_mm`),
+///      c₀ the cervical centre (mean of the prepared tooth's boundary loop, where it stands in the arch),
+///      p' = p made orthogonal to the neighbours' own up direction (their occlusal samples' mean
+///      normal), so a target tipped against its neighbours does not fake an arch;
 ///    - the open side: steep soft tissue (cheek, lips, tongue) scanned beside the target (not towards
 ///      the neighbours) and facing it closes the mouth in every direction but the way out; the side
 ///      with less of it is outward: e_open = (A₋ − A₊)/(A₊ + A₋) · min(1, (A₊ + A₋)/`tissue_area_mm2`),
@@ -41,6 +45,7 @@
 #include "toothprep/core/eigen_types.hpp"
 #include "toothprep/core/error.hpp"
 #include "toothprep/mesh/mesh_traits.hpp"
+#include "toothprep/mesh/topology.hpp"
 
 namespace toothprep {
 
@@ -50,7 +55,8 @@ struct SuggestOutwardOptions {
   S min_crown_height = S(0.4);   ///< fraction of the prepared tooth's height above its lowest point
   S exclusion_mm = S(1.5);       ///< samples closer than this to the target's outline are the target
   S reach_mm = S(12.0);          ///< neighbours are sought this far beyond the outline
-  S arch_scale_mm = S(0.5);      ///< arch offset giving e_arch = tanh(1)
+  S arch_deadband_mm = S(0.6);   ///< arch offsets below this are crown asymmetry, not arch (no cue)
+  S arch_scale_mm = S(1.0);      ///< offset beyond the dead band giving e_arch = tanh(1)
   S tissue_area_mm2 = S(20.0);   ///< steep soft-tissue area at which the open-side cue saturates
 };
 
@@ -59,7 +65,8 @@ struct OutwardSuggestion {
   bool found = false;
   Vec3<S> outward_S = Vec3<S>::Zero();      ///< unit, orthogonal to the axis, scan frame
   S confidence = S(0);                      ///< in [0, 1]; below about 0.3 ask the user
-  Vec3<S> mesiodistal_S = Vec3<S>::Zero();  ///< unit, orthogonal to the axis (from n₋ to n₊)
+  Vec3<S> mesiodistal_S = Vec3<S>::Zero();  ///< unit, orthogonal to the axis; = outward × axis (the
+                                            ///< tooth frame's x) when found, else of arbitrary sign
   std::vector<Vec3<S>> neighbour_centroids_S;  ///< one or two, scan frame
   S arch_offset_mm = S(0);                  ///< (c − (n₊+n₋)/2)·outward; > 0 on a convex arch
   S arch_cue = S(0), open_side_cue = S(0);  ///< the two cues along the chosen outward (each in [−1, 1])
@@ -91,6 +98,20 @@ OutwardSuggestion<S> suggest_outward(const M& prepared, const M2& scan, const Ve
   }
   if (count == 0) throw InputError("suggest_outward: the prepared tooth has no finite vertex");
   c /= static_cast<double>(count);
+  // The cervical centre (mean of the longest boundary loop, i.e. the finishing line): where the
+  // tooth stands in the arch even when its crown is tipped.
+  Eigen::Vector3d cervical = c;
+  {
+    const Topology topo = build_topology(prepared);
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < topo.boundary_loops.size(); ++i)
+      if (topo.boundary_loops[i].size() > topo.boundary_loops[best].size()) best = i;
+    if (!topo.boundary_loops.empty()) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int v : topo.boundary_loops[best]) sum += vertex(prepared, static_cast<std::size_t>(v)).template cast<double>();
+      if (sum.allFinite()) cervical = sum / static_cast<double>(topo.boundary_loops[best].size());
+    }
+  }
   auto planar = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(e1.dot(p - c), e2.dot(p - c)); };
   constexpr int sectors = 36;
   std::vector<double> rmax(sectors, 0.0);
@@ -158,12 +179,10 @@ OutwardSuggestion<S> suggest_outward(const M& prepared, const M2& scan, const Ve
     if (s.d.dot(m) >= 0) { Wp += s.a; np += s.a * s.p; } else { Wm += s.a; nm += s.a * s.p; }
   }
   const double minor = 0.1 * W;
-  Eigen::Vector2d chord_mid;
   bool two = Wp >= minor && Wm >= minor;
   if (two) {
     np /= Wp; nm /= Wm;
     m = (planar(np) - planar(nm)).normalized();
-    chord_mid = 0.5 * (planar(np) + planar(nm));
     res.neighbour_centroids_S = {nm.cast<S>(), np.cast<S>()};
   } else {
     const Eigen::Vector3d one = Wp >= Wm ? Eigen::Vector3d(np / Wp) : Eigen::Vector3d(nm / Wm);
@@ -174,15 +193,27 @@ OutwardSuggestion<S> suggest_outward(const M& prepared, const M2& scan, const Ve
   const Eigen::Vector3d m3 = m.x() * e1 + m.y() * e2, p3 = perp.x() * e1 + perp.y() * e2;
   double e_arch = 0, arch = 0;
   if (two) {
-    arch = (-chord_mid).dot(perp);  // c is the planar origin
-    e_arch = std::tanh(arch / static_cast<double>(opt.arch_scale_mm));
+    // Measure the offset in the neighbours' own horizontal plane (normal: their occlusal surfaces'
+    // mean normal): a target tipped against its neighbours would otherwise shift the chord by
+    // (height difference)·tan(tip).
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    for (const auto& s : crown) up += s.a * s.n;
+    up = up.norm() > 0 ? Eigen::Vector3d(up.normalized()) : z;
+    if (up.dot(z) < std::cos(40.0 * std::numbers::pi / 180.0)) up = z;
+    Eigen::Vector3d across = p3 - p3.dot(up) * up;
+    across = across.norm() > 0 ? Eigen::Vector3d(across.normalized()) : p3;
+    arch = (cervical - 0.5 * (np + nm)).dot(across);
+    const double excess = std::max(0.0, std::abs(arch) - static_cast<double>(opt.arch_deadband_mm));
+    e_arch = std::copysign(std::tanh(excess / static_cast<double>(opt.arch_scale_mm)), arch);
   }
   // Steep soft tissue beside the target facing it (not in the neighbours' direction).
   double Ap = 0, Am = 0;
+  const double half = std::max(rmax[static_cast<std::size_t>(sector(m))], rmax[static_cast<std::size_t>(sector(-m))]) + excl;
+  const double side_p = rmax[static_cast<std::size_t>(sector(perp))] + excl, side_m = rmax[static_cast<std::size_t>(sector(-perp))] + excl;
   for (const auto& s : steep) {
     const double along = std::abs(s.d.dot(m)), across = s.d.dot(perp);
-    const double half = rmax[static_cast<std::size_t>(sector(m))] + excl;
-    if (along > half) continue;
+    // Beside the target (not towards the neighbours) and beyond its outline across the arch.
+    if (along > half || (across >= 0 ? across < side_p : -across < side_m)) continue;
     const Eigen::Vector2d n2(e1.dot(s.n), e2.dot(s.n));
     if (n2.dot(-s.d) <= 0) continue;  // facing away from the target
     (across >= 0 ? Ap : Am) += s.a;
@@ -198,6 +229,7 @@ OutwardSuggestion<S> suggest_outward(const M& prepared, const M2& scan, const Ve
   const double sgn = e > 0 ? 1.0 : -1.0;
   res.found = true;
   res.outward_S = (sgn * p3).cast<S>();
+  res.mesiodistal_S = (sgn * p3).cross(z).cast<S>();  // the tooth frame's x = y × z
   res.confidence = static_cast<S>(std::min(1.0, std::abs(e)));
   res.arch_offset_mm = static_cast<S>(sgn * arch);
   res.arch_cue = static_cast<S>(sgn * e_arch);

@@ -143,7 +143,9 @@ inline void drop_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const V
   };
   std::array<std::pair<S, Vec3<S>>, 2> rim;
   const std::array<S, 2> hk{part.h0, part.h1};
-  for (int k = 0; k < 2; ++k) {
+  // A cylinder's top rim is never the lowest point at its radius (the bottom rim is): one rim suffices.
+  const int nrim = part.kind == CutterPartKind::frustum && part.r1 == part.r0 ? 1 : 2;
+  for (int k = 0; k < nrim; ++k) {
     const S h = hk[static_cast<std::size_t>(k)];
     rim[static_cast<std::size_t>(k)] = try_point(Vec3<S>(0, 0, h) + part.radius(h) * dir);
     if (inside(barycentric(rim[static_cast<std::size_t>(k)].second, a, b, c)))
@@ -155,7 +157,7 @@ inline void drop_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const V
       const auto [z, q] = try_point(lead);
       if (inside(barycentric(q, a, b, c))) offer_fn(z, q);
     }
-  } else if (mxy > S(0) && std::abs(rim[0].first - rim[1].first) <= tol.length_mm) {
+  } else if (nrim == 2 && mxy > S(0) && std::abs(rim[0].first - rim[1].first) <= tol.length_mm) {
     const S tau = clip_segment_to_triangle(rim[0].second, rim[1].second, a, b, c);
     if (tau >= S(0))
       offer_fn(std::min(rim[0].first, rim[1].first), Vec3<S>(rim[0].second + tau * (rim[1].second - rim[0].second)));
@@ -172,6 +174,8 @@ inline void drop_face(const C& cutter, const typename ContactMesh<typename C::Sc
   const S rmax = cutter.max_radius();
   for (int k = 0; k < 2; ++k)
     if ((v[0][k] > rmax && v[1][k] > rmax && v[2][k] > rmax) || (v[0][k] < -rmax && v[1][k] < -rmax && v[2][k] < -rmax)) return;
+  // Every contact with this face has tip height ≤ its top z (H ≥ 0): skip faces below the best.
+  if (best.valid() && -std::max({v[0].z(), v[1].z(), v[2].z()}) > best.key) return;
   const auto parts = cutter.parts();
   for (std::size_t pi = 0; pi < parts.size(); ++pi) {
     const CutterPart<S>& part = parts[pi];

@@ -236,6 +236,12 @@ inline void push_face(const C& cutter, const typename ContactMesh<typename C::Sc
   if ((v[0].y() > rmax && v[1].y() > rmax && v[2].y() > rmax) || (v[0].y() < -rmax && v[1].y() < -rmax && v[2].y() < -rmax))
     return;
   if (v[0].x() < -rmax && v[1].x() < -rmax && v[2].x() < -rmax) return;
+  // Every point of the face is reached at s ≥ u_min − R: skip faces that cannot beat (or tie) the best.
+  if (best.valid()) {
+    const S umin = std::min({v[0].x(), v[1].x(), v[2].x()});
+    const S margin = S(16) * std::numeric_limits<S>::epsilon() * (std::abs(umin) + rmax + std::abs(best.key));
+    if (umin - rmax - margin > best.key) return;
+  }
   const S zlo = std::min({v[0].z(), v[1].z(), v[2].z()}), zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
   const Vec3<S> n(f.n.x() * fr.d.x() + f.n.y() * fr.d.y(), f.n.x() * fr.e.x() + f.n.y() * fr.e.y(), f.n.z());
   const S smin = -tol.length_mm, smax = fr.len + tol.length_mm;
@@ -362,7 +368,22 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
       t1 = std::min(t1, b);
       if (t0 > t1) return inf;
     }
-    return t0 - pad;
+    // Tighter: project the box's corners on (u, w); every point has |w| ≥ w_near, so
+    // s ≥ u_min − sqrt(R² − w_near²).
+    S umin = inf, wlo = inf, whi = -inf;
+    for (int cx = 0; cx < 2; ++cx)
+      for (int cy = 0; cy < 2; ++cy) {
+        const S x = (cx ? n.hi[0] : n.lo[0]) - q.p1.x(), y = (cy ? n.hi[1] : n.lo[1]) - q.p1.y();
+        const S u = x * fr.d.x() + y * fr.d.y(), w = x * fr.e.x() + y * fr.e.y();
+        umin = std::min(umin, u);
+        wlo = std::min(wlo, w);
+        whi = std::max(whi, w);
+      }
+    const S wn = std::max({S(0), wlo, -whi});
+    if (wn > reach) return inf;
+    const S rr = cutter.max_radius();
+    const S tight = umin - std::sqrt(std::max(S(0), rr * rr - wn * wn));
+    return std::max(t0, tight) - pad;
   };
   detail::Candidate<S> best;
   const auto& faces = cmesh.faces();

@@ -126,8 +126,8 @@ inline TriMesh<double> parse_obj(std::string_view data, std::string_view name) {
 
 /// Reads an OBJ file's mesh (mm); see the file comment.
 inline TriMesh<double> read_obj(const std::filesystem::path& path) {
-  const std::string data = io_detail::read_file(path);
-  return parse_obj(data, path.string());
+  const io_detail::FileBytes data = io_detail::read_file(path);
+  return parse_obj(data.view(), path.string());
 }
 
 /// Encodes a mesh as OBJ text: `v x y z` with shortest round-trip numbers, `f a b c` 1-based.

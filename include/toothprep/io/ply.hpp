@@ -469,8 +469,8 @@ inline PlyMesh parse_ply_with_colours(std::string_view data, std::string_view na
 
 /// Reads a PLY file with its vertex colours, if any.
 inline PlyMesh read_ply_with_colours(const std::filesystem::path& path) {
-  const std::string data = io_detail::read_file(path);
-  return parse_ply_with_colours(data, path.string());
+  const io_detail::FileBytes data = io_detail::read_file(path);
+  return parse_ply_with_colours(data.view(), path.string());
 }
 
 /// Reads a PLY file's mesh (mm); see the file comment.

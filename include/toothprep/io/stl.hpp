@@ -163,8 +163,8 @@ inline TriMesh<double> parse_stl(std::string_view data, std::string_view name) {
 
 /// Reads a binary or ASCII STL file (mm) as a triangle soup; see the file comment.
 inline TriMesh<double> read_stl(const std::filesystem::path& path) {
-  const std::string data = io_detail::read_file(path);
-  return parse_stl(data, path.string());
+  const io_detail::FileBytes data = io_detail::read_file(path);
+  return parse_stl(data.view(), path.string());
 }
 
 /// Encodes a mesh as STL bytes. Binary: 80-byte header, float32 little-endian, facet normals by the

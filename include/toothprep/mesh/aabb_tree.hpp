@@ -305,7 +305,7 @@ class AabbTree {
   }
 
   /// Best-first branch and bound. lower_bound(const Node&) -> S is a lower bound of the key of any
-  /// triangle below the node (+inf prunes it); leaf_fn(int i) -> S examines leaf position i and returns
+  /// triangle below the node (+inf always prunes it, even while best is +inf); leaf_fn(int i) -> S examines leaf position i and returns
   /// the current best key (nodes whose bound exceeds it are skipped). Children are visited in order of
   /// increasing bound. Returns the final best key. Nodes with bound == best are still visited, so ties
   /// can be broken by the caller.
@@ -313,12 +313,13 @@ class AabbTree {
   S visit_ordered(LowerBound&& lower_bound, LeafFn&& leaf_fn,
                   S best = std::numeric_limits<S>::infinity()) const {
     if (nodes_.empty()) return best;
+    constexpr S inf = std::numeric_limits<S>::infinity();
     std::array<std::pair<int, S>, 96> stack;
     int sp = 0;
     stack[sp++] = {0, lower_bound(nodes_[0])};
     while (sp > 0) {
       const auto [ni, bd] = stack[--sp];
-      if (!(bd <= best)) continue;
+      if (!(bd <= best) || bd == inf) continue;
       const Node& n = nodes_[static_cast<std::size_t>(ni)];
       if (n.leaf()) {
         for (int i = n.first; i < n.first + n.count; ++i) best = leaf_fn(i);
@@ -328,11 +329,11 @@ class AabbTree {
       const S bl = lower_bound(nodes_[static_cast<std::size_t>(l)]);
       const S br = lower_bound(nodes_[static_cast<std::size_t>(r)]);
       if (bl <= br) {
-        if (br <= best) stack[sp++] = {r, br};
-        if (bl <= best) stack[sp++] = {l, bl};
+        if (br <= best && br < inf) stack[sp++] = {r, br};
+        if (bl <= best && bl < inf) stack[sp++] = {l, bl};
       } else {
-        if (bl <= best) stack[sp++] = {l, bl};
-        if (br <= best) stack[sp++] = {r, br};
+        if (bl <= best && bl < inf) stack[sp++] = {l, bl};
+        if (br <= best && br < inf) stack[sp++] = {r, br};
       }
     }
     return best;

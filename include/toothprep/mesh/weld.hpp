@@ -61,60 +61,52 @@ inline std::uint64_t hash(const CellKey& k) {
 }
 
 /// Open-addressing map from grid cells to the head of a linked list of representative vertices.
+/// A slot holds only the head's id: the cell of a representative is recomputed from its position
+/// (`key_of(r)`), so a probe touches the slot array and the representative it needs anyway.
+template <class KeyOf>
 class CellTable {
  public:
-  explicit CellTable(std::size_t expected) {
+  CellTable(std::size_t expected, KeyOf key_of) : key_of_(key_of) {
     std::size_t n = 16;
     while (n < 2 * expected) n <<= 1;
     slots_.assign(n, -1);
     mask_ = n - 1;
-    cells_.reserve(expected);
   }
   /// Head representative of the cell, or -1.
   int head(const CellKey& k) const {
     for (std::size_t i = hash(k) & mask_;; i = (i + 1) & mask_) {
-      const int c = slots_[i];
-      if (c < 0) return -1;
-      if (cells_[static_cast<std::size_t>(c)].key == k) return cells_[static_cast<std::size_t>(c)].head;
+      const int h = slots_[i];
+      if (h < 0 || key_of_(h) == k) return h;
     }
   }
-  /// Pushes representative r onto the cell's list; `next[r]` receives the previous head.
+  /// Pushes representative r (whose cell is k) onto the cell's list; `next[r]` receives the previous head.
   void push(const CellKey& k, int r, std::vector<int>& next) {
     std::size_t i = hash(k) & mask_;
-    for (;; i = (i + 1) & mask_) {
-      const int c = slots_[i];
-      if (c < 0) break;
-      Cell& cell = cells_[static_cast<std::size_t>(c)];
-      if (cell.key == k) {
-        next[static_cast<std::size_t>(r)] = cell.head;
-        cell.head = r;
-        return;
-      }
+    while (slots_[i] >= 0 && !(key_of_(slots_[i]) == k)) i = (i + 1) & mask_;
+    next[static_cast<std::size_t>(r)] = slots_[i];
+    if (slots_[i] < 0 && 2 * ++cells_ > slots_.size()) {
+      slots_[i] = r;
+      grow();
+      return;
     }
-    slots_[i] = static_cast<int>(cells_.size());
-    cells_.push_back({k, r});
-    next[static_cast<std::size_t>(r)] = -1;
-    if (2 * cells_.size() > slots_.size()) grow();
+    slots_[i] = r;
   }
 
  private:
-  struct Cell {
-    CellKey key;
-    int head;
-  };
   void grow() {
     std::vector<int> old(slots_.size() * 2, -1);
     slots_.swap(old);
     mask_ = slots_.size() - 1;
-    for (std::size_t c = 0; c < cells_.size(); ++c) {
-      std::size_t i = hash(cells_[c].key) & mask_;
+    for (int h : old) {
+      if (h < 0) continue;
+      std::size_t i = hash(key_of_(h)) & mask_;
       while (slots_[i] >= 0) i = (i + 1) & mask_;
-      slots_[i] = static_cast<int>(c);
+      slots_[i] = h;
     }
   }
+  KeyOf key_of_;
   std::vector<int> slots_;
-  std::vector<Cell> cells_;
-  std::size_t mask_ = 0;
+  std::size_t mask_ = 0, cells_ = 0;
 };
 
 inline std::int64_t cell_of(double t) {
@@ -173,10 +165,15 @@ WeldResult<mesh_scalar_t<M>> weld_with_map(const M& mesh, const WeldOptions<mesh
   std::vector<int> next;      // linked list of representatives per cell
   reps.reserve(nv / 4 + 16);
   next.reserve(nv / 4 + 16);
-  CellTable table(nv / 4 + 16);
   const bool exact = !(tol > S(0)) || !std::isfinite(tol);
   const double cell = exact ? 1.0 : 2.0 * static_cast<double>(tol);
   const S tol2 = exact ? S(0) : tol * tol;
+  auto key_of_point = [exact, cell](const Vec3<S>& p) {
+    if (exact) return CellKey{bits_of(double(p.x())), bits_of(double(p.y())), bits_of(double(p.z()))};
+    return CellKey{cell_of(double(p.x()) / cell), cell_of(double(p.y()) / cell), cell_of(double(p.z()) / cell)};
+  };
+  auto key_of_rep = [&reps, &key_of_point](int r) { return key_of_point(reps[static_cast<std::size_t>(r)]); };
+  CellTable<decltype(key_of_rep)> table(nv / 4 + 16, key_of_rep);
   auto add_rep = [&](const Vec3<S>& p) {
     reps.push_back(p);
     next.push_back(-1);
@@ -185,11 +182,11 @@ WeldResult<mesh_scalar_t<M>> weld_with_map(const M& mesh, const WeldOptions<mesh
   for (std::size_t i = 0; i < nv; ++i) {
     const Vec3<S> p = vertex(mesh, i);
     if (!p.allFinite()) {
-      res.vertex_map[i] = add_rep(p);
+      res.vertex_map[i] = add_rep(p);  // never in the table
       continue;
     }
+    const CellKey k = key_of_point(p);
     if (exact) {
-      const CellKey k{bits_of(double(p.x())), bits_of(double(p.y())), bits_of(double(p.z()))};
       int r = table.head(k);
       if (r < 0) {
         r = add_rep(p);
@@ -198,18 +195,17 @@ WeldResult<mesh_scalar_t<M>> weld_with_map(const M& mesh, const WeldOptions<mesh
       res.vertex_map[i] = r;
       continue;
     }
-    const double u[3] = {double(p.x()) / cell, double(p.y()) / cell, double(p.z()) / cell};
-    std::int64_t c[3], o[3];
+    // The tolerance ball (radius cell/2) reaches only the neighbour cell on the nearer side per axis.
+    std::int64_t o[3];
     for (int a = 0; a < 3; ++a) {
-      c[a] = cell_of(u[a]);
-      // The tolerance ball (radius cell/2) reaches only the neighbour on the nearer side.
-      o[a] = u[a] - std::floor(u[a]) < 0.5 ? -1 : 1;
+      const double u = double(p(a)) / cell;
+      o[a] = u - std::floor(u) < 0.5 ? -1 : 1;
     }
     int best = -1;
     S best_d2 = std::numeric_limits<S>::infinity();
     for (int corner = 0; corner < 8 && best_d2 > S(0); ++corner) {
-      const CellKey k{c[0] + ((corner & 1) ? o[0] : 0), c[1] + ((corner & 2) ? o[1] : 0), c[2] + ((corner & 4) ? o[2] : 0)};
-      for (int r = table.head(k); r >= 0; r = next[static_cast<std::size_t>(r)]) {
+      const CellKey q{k.x + ((corner & 1) ? o[0] : 0), k.y + ((corner & 2) ? o[1] : 0), k.z + ((corner & 4) ? o[2] : 0)};
+      for (int r = table.head(q); r >= 0; r = next[static_cast<std::size_t>(r)]) {
         const S d2 = (reps[static_cast<std::size_t>(r)] - p).squaredNorm();
         if (d2 <= tol2 && (d2 < best_d2 || (d2 == best_d2 && r < best))) {
           best = r;
@@ -219,7 +215,7 @@ WeldResult<mesh_scalar_t<M>> weld_with_map(const M& mesh, const WeldOptions<mesh
     }
     if (best < 0) {
       best = add_rep(p);
-      table.push(CellKey{c[0], c[1], c[2]}, best, next);
+      table.push(k, best, next);
     }
     res.vertex_map[i] = best;
   }

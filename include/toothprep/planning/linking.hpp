@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "toothprep/core/eigen_types.hpp"
@@ -32,8 +34,24 @@ class PathBuilder {
   std::size_t size() const { return pts_.size(); }
 
   /// Appends q reached by a straight move in `seg`; interpolated points (not contacts, no
-  /// penetration, same segment and layer as q) are inserted so every move is ≤ the step.
-  void add(const Vec3<S>& q, Segment seg, int layer = -1, bool contact = false, S penetration_mm = 0) {
+  /// penetration, same segment and layer as q) are inserted so every move is ≤ the step. With
+  /// `drop` (the tip height at which the cutter lowered at an XY touches the design, or nullopt),
+  /// the inserted points are first dropped onto the design (contacts where the drop finds it); the
+  /// remaining gaps are then filled linearly.
+  void add(const Vec3<S>& q, Segment seg, int layer = -1, bool contact = false, S penetration_mm = 0,
+           const std::function<std::optional<S>(const Vec2<S>&)>* drop = nullptr) {
+    if (drop && !pts_.empty()) {
+      const Vec3<S> p = pts_.back().p_T;
+      const S d = (q - p).norm();
+      if (d > step_) {
+        const int n = int(std::ceil(double(d / step_) - 1e-12));
+        for (int k = 1; k < n; ++k) {
+          const Vec3<S> x = p + (S(k) / S(n)) * (q - p);
+          const auto z = (*drop)(Vec2<S>(x.x(), x.y()));
+          add(z ? Vec3<S>(x.x(), x.y(), *z) : x, seg, layer, bool(z), S(0));
+        }
+      }
+    }
     if (!pts_.empty()) {
       const Vec3<S> p = pts_.back().p_T;
       const S d = (q - p).norm();
@@ -51,10 +69,13 @@ class PathBuilder {
     }
     push(q, seg, layer, contact, penetration_mm);
   }
-  void add(const PlannedPoint<S>& q, Segment seg) { add(q.p, seg, q.layer, q.contact, q.penetration_mm); }
+  void add(const PlannedPoint<S>& q, Segment seg, const std::function<std::optional<S>(const Vec2<S>&)>* drop = nullptr) {
+    add(q.p, seg, q.layer, q.contact, q.penetration_mm, drop);
+  }
 
   /// Moves the cutter to q in `seg`: straight when the move stays inside the closed polygon
-  /// `footprint` (XY, checked at the step) or runs entirely at or above `z_clear`; otherwise up to
+  /// `footprint` or on its boundary (XY, checked at the step) or runs entirely at or above
+  /// `z_clear`; otherwise up to
   /// `z_clear` along +z, across, and down along −z.
   void link(const Vec3<S>& q, Segment seg, const MatX3<S>& footprint, S z_clear) {
     if (pts_.empty()) {
@@ -69,7 +90,8 @@ class PathBuilder {
       const int n = std::max(1, int(std::ceil(double(d / step_))));
       for (int k = 0; k <= n && straight; ++k) {
         const Vec3<S> x = p + (S(k) / S(n)) * (q - p);
-        straight = planning::detail::inside_xy(footprint, Eigen::Vector2d(double(x.x()), double(x.y())));
+        const Eigen::Vector2d xy(double(x.x()), double(x.y()));
+        straight = planning::detail::inside_xy(footprint, xy) || planning::detail::distance_xy(footprint, xy) <= 1e-9;
       }
     }
     if (straight) {

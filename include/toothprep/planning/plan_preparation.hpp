@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -207,7 +208,8 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
   t0 = std::chrono::steady_clock::now();
   AxialLayerOptions<S> ao = opt.axial;
   ao.threads = opt.threads;
-  res.axial = plan_axial_layers(rs, z_top, r_out, push, overlap, ao, &z_first);
+  ao.max_step_mm = opt.max_step_mm;
+  res.axial = plan_axial_layers(rs, z_top, r_out, push, overlap, drop, ao, &z_first);
   const AxialLayers<S>& ax = res.axial;
   dg.axial_turns = ax.turns;
   dg.axial_max_height_step_mm = ax.max_height_step_mm;
@@ -255,14 +257,16 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
     for (int j = 0; j < N; ++j) {
       const std::size_t row = std::size_t(blk) * std::size_t(N) + std::size_t(j);
       b.add(ax.at(blk, j), Segment::axial, blk, ax.contact[row] != 0, ax.penetration_mm[row]);
+      for (const auto& e : ax.extra[row]) b.add(e.p, Segment::axial, blk, e.contact, e.penetration_mm);
     }
   {
     const std::size_t row = std::size_t(blocks - 1) * std::size_t(N);
     b.add(ax.at(blocks - 1, 0), Segment::axial, blocks - 1, ax.contact[row] != 0, ax.penetration_mm[row]);
   }
   if (posterior) {
-    for (const auto& q : occ.transition) b.add(q, Segment::transition);
-    for (const auto& q : occ.occlusal) b.add(q, Segment::occlusal);
+    const std::function<std::optional<S>(const Vec2<S>&)> dropf = drop;
+    for (const auto& q : occ.transition) b.add(q, Segment::transition, &dropf);
+    for (const auto& q : occ.occlusal) b.add(q, Segment::occlusal, &dropf);
   }
   const Vec3<S> last = b.last();
   b.add(Vec3<S>(last.x(), last.y(), z_safe), Segment::exit);

@@ -144,7 +144,9 @@ PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S st
         }
       out.runs.push_back(std::move(run));
     }
-    // Labial (+y) and lingual (−y): outside-in passes with decreasing allowance.
+    // Labial (+y) and lingual (−y): outside-in passes with decreasing allowance. Between two lifts
+    // on the sector's end ray the cutter steps outward first, then down (or down first, then
+    // inward), never diagonally through the design's profile.
     for (double centre : {pi / 2, 3 * pi / 2}) {
       const auto rays = planning::detail::sector_rays(rs, centre, pi / 2 - half);
       if (rays.empty()) continue;
@@ -158,6 +160,12 @@ PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S st
             const S r0 = rs.rho_first[std::size_t(j)];
             const auto rc = rho_contact(j, z);
             const S rho = rc ? std::min(r0, *rc + allowance) : r0;
+            if (k == 0 && !run.empty()) {
+              const Vec2<S> prev = run.back().p.template head<2>() - rs.centre;
+              const S rho_prev = prev.norm();
+              if (rho > rho_prev) run.push_back(point_on(j, rho, run.back().p.z(), p));
+              else run.push_back(point_on(j, rho_prev, z, p));
+            }
             run.push_back(point_on(j, rho, z, p));
           }
         out.runs.push_back(std::move(run));

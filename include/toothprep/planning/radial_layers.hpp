@@ -170,11 +170,13 @@ struct AxialLayerOptions {
   S max_layer_step_mm = S(0.1);    ///< largest height step between layers on any ray
   S protection_tolerance_mm = S(1e-6);  ///< clamps shorter than this are not protection points
   int threads = 1;                 ///< worker threads over the rays (the push functor must be thread-safe)
+  S max_step_mm = S(0.05);         ///< rows further apart than this are refined (see AxialLayers::extra)
 };
 
 /// The axial layers as a grid of blocks × rays. Block 0 is the first layer (the finishing line
 /// offset by r at its height: the shoulder pass), blocks 1..K the spiral turns (on ray j of block b
-/// the height parameter is u = b − 1 + j/N, z = z_fl + u/K (z_top − z_fl)), block K+1 the top layer
+/// the height parameter is u = b − 1 + j/N, z = z_0 + u/K (z_top − z_0) with z_0 the first layer's
+/// height on the ray), block K+1 the top layer
 /// (u = K) traversed once more to close the spiral. The path is the blocks in order, then ray 0 of
 /// block K+1 again.
 template <class S>
@@ -185,6 +187,19 @@ struct AxialLayers {
   std::vector<S> penetration_mm;    ///< per row: > 0 where the clamp moved the cutter into the design (overlap depth)
   std::vector<char> contact;        ///< per row: 1 where the point is the push-cutter contact
   std::vector<S> z_top;             ///< per ray: the top height used
+  /// Refinement points after each row (row R is followed by extra[R], then row R+1; the row after
+  /// the last is row (K+1)·rays again, closing the top layer): inserted where consecutive rows are
+  /// more than the step apart, at intermediate angles (and at every angle refined in the layer
+  /// beneath, so each piece of a layer lies in a sector where the layer beneath is straight), each
+  /// a push-cutter CL clamped to the layer beneath (first layer: on the offset, dropped onto the
+  /// shoulder).
+  struct Extra {
+    Vec3<S> p = Vec3<S>::Zero();
+    S angle = 0;
+    bool contact = false;
+    S penetration_mm = 0;
+  };
+  std::vector<std::vector<Extra>> extra;
   int missed_contacts = 0;          ///< pushes that found no design (point kept at the layer beneath)
   int protection_points = 0;
   S max_penetration_mm = 0;
@@ -204,9 +219,47 @@ struct AxialLayers {
 /// posterior teeth, the top of the tooth for anterior ones). `first_layer_z` (per ray) replaces the
 /// first layer's heights when given (e.g. dropped onto the shoulder). Throws InputError for sizes
 /// that disagree with the ray set.
-template <class S, class Push, class Overlap>
+namespace planning::detail {
+
+/// Crossing of the ray c + ρ (cos θ, sin θ) with the open polyline P (XY), largest ρ; nullopt if none.
+template <class S>
+std::optional<double> ray_open_polyline(const std::vector<Vec3<S>>& P, const Eigen::Vector2d& c, double theta) {
+  const Eigen::Vector2d d(std::cos(theta), std::sin(theta));
+  std::optional<double> best;
+  for (std::size_t i = 0; i + 1 < P.size(); ++i) {
+    const Eigen::Vector2d a = P[i].template head<2>().template cast<double>() - c;
+    const Eigen::Vector2d e = (P[i + 1] - P[i]).template head<2>().template cast<double>();
+    const double det = -d.x() * e.y() + d.y() * e.x();
+    if (std::abs(det) < 1e-300) continue;
+    const double rho = (-a.x() * e.y() + a.y() * e.x()) / det;
+    const double t = (d.x() * a.y() - d.y() * a.x()) / det;
+    if (t < -1e-9 || t > 1 + 1e-9 || rho < 0) continue;
+    if (!best || rho > *best) best = rho;
+  }
+  return best;
+}
+
+template <class F>
+void run_parallel(int n, int threads, F&& f) {
+  const int T = std::max(1, std::min(threads, n / 8 + 1));
+  if (T == 1) {
+    f(0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 1; t < T; ++t) pool.emplace_back(f, n * t / T, n * (t + 1) / T);
+  f(0, n / T);
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace planning::detail
+
+/// `drop(xy)` (optional tip height of the cutter lowered onto the design at xy) places the first
+/// layer's refinement points on the shoulder.
+template <class S, class Push, class Overlap, class Drop>
 AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_top, S r_out, Push&& push, Overlap&& overlap,
-                                 const AxialLayerOptions<S>& opt = {}, const std::vector<S>* first_layer_z = nullptr) {
+                                 Drop&& drop, const AxialLayerOptions<S>& opt = {},
+                                 const std::vector<S>* first_layer_z = nullptr) {
   const int N = int(rs.size());
   if (N < 3 || z_top.size() != rs.size()) throw InputError("plan_axial_layers: z_top must hold one height per ray");
   if (first_layer_z && first_layer_z->size() != rs.size()) throw InputError("plan_axial_layers: first_layer_z size");
@@ -214,7 +267,10 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
   L.rays = N;
   L.z_top = z_top;
   S span = 0;
-  for (int j = 0; j < N; ++j) span = std::max(span, z_top[std::size_t(j)] - rs.fl_at_ray(j, 2));
+  // The layers start on the first layer's heights (the finishing line's, or the shoulder's where the
+  // first layer was dropped onto it), so the first turns never dip below the shoulder.
+  auto base = [&](int j) { return first_layer_z ? (*first_layer_z)[std::size_t(j)] : rs.fl_at_ray(j, 2); };
+  for (int j = 0; j < N; ++j) span = std::max(span, z_top[std::size_t(j)] - base(j));
   int K = opt.layers;
   if (K <= 0) K = std::max(1, int(std::ceil(double(span) / double(opt.max_layer_step_mm) - 1e-9)));
   L.turns = K;
@@ -234,11 +290,12 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
       const auto js = std::size_t(j);
       const Vec2<S> d = rs.dir(js);
       const Vec2<S> from = rs.centre + r_out * d;
-      const S zfl = rs.fl_at_ray(j, 2);
+      const S zfl = base(j);
+      const S ztop = std::max(z_top[js], zfl);
       S rho_beneath = rs.rho_first[js];
       for (int b = 1; b <= K + 1; ++b) {
         const S u = b <= K ? S(b - 1) + S(j) / S(N) : S(K);
-        const S z = zfl + u / S(K) * (z_top[js] - zfl);
+        const S z = zfl + u / S(K) * (ztop - zfl);
         const auto lam = push(from, rs.centre, z);
         S rho = rho_beneath;
         const Eigen::Index row = Eigen::Index(b) * N + j;
@@ -272,12 +329,96 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
     for (int t = 0; t < T; ++t) pool.emplace_back(work, N * t / T, N * (t + 1) / T);
     for (auto& th : pool) th.join();
   }
-  L.missed_contacts = missed.load();
-  for (const S p : L.penetration_mm)
+  // Refinement, block by block (block b reads block b − 1's refinement).
+  const Eigen::Vector2d c = rs.centre.template cast<double>();
+  const std::size_t R = std::size_t(rows);
+  L.extra.assign(R, {});
+  auto row_point = [&](std::size_t q) -> Vec3<S> {
+    return q < R ? Vec3<S>(L.points.row(Eigen::Index(q)).transpose()) : Vec3<S>(L.points.row(Eigen::Index(K + 1) * N).transpose());
+  };
+  auto angle_of = [&](std::size_t q, bool next) {
+    const std::size_t j = q % std::size_t(N);
+    return double(rs.angle[j]) + (next && j == 0 ? planning::detail::kTwoPi : 0.0);
+  };
+  std::atomic<int> missed2{0};
+  for (int b = 0; b <= K + 1; ++b) {
+    planning::detail::run_parallel(N, opt.threads, [&](int j0, int j1) {
+      int miss = 0;
+      for (int j = j0; j < j1; ++j) {
+        const std::size_t q = std::size_t(b) * std::size_t(N) + std::size_t(j);
+        const Vec3<S> A = row_point(q), B = row_point(q + 1);
+        const double ta = angle_of(q, false), tb = angle_of(q + 1, true);
+        std::vector<double> fr;
+        const double gap = double((B - A).norm());
+        const int n = int(std::ceil(gap / double(opt.max_step_mm) - 1e-12));
+        for (int k = 1; k < n; ++k) fr.push_back(double(k) / n);
+        if (b > 0)
+          for (const auto& e : L.extra[q - std::size_t(N)]) fr.push_back((double(e.angle) - ta) / (tb - ta));
+        if (fr.empty()) continue;
+        std::sort(fr.begin(), fr.end());
+        std::vector<Vec3<S>> beneath;
+        if (b > 0) {
+          beneath.push_back(row_point(q - std::size_t(N)));
+          for (const auto& e : L.extra[q - std::size_t(N)]) beneath.push_back(e.p);
+          beneath.push_back(row_point(q - std::size_t(N) + 1));
+        }
+        auto& out = L.extra[q];
+        double last = -1;
+        for (const double f : fr) {
+          if (!(f > 1e-12 && f < 1 - 1e-12) || f - last < 1e-12) continue;
+          last = f;
+          typename AxialLayers<S>::Extra e;
+          const double th = ta + f * (tb - ta);
+          e.angle = S(th);
+          const Eigen::Vector2d d(std::cos(th), std::sin(th));
+          const S z = A.z() + S(f) * (B.z() - A.z());
+          if (b == 0) {
+            const Vec2<S> xy = A.template head<2>() + S(f) * (B.template head<2>() - A.template head<2>());
+            const auto zd = drop(xy);
+            e.p = Vec3<S>(xy.x(), xy.y(), zd ? *zd : z);
+            e.contact = bool(zd);
+          } else {
+            const auto rb = planning::detail::ray_open_polyline(beneath, c, th);
+            const double rho_b = rb ? *rb
+                                    : (1 - f) * (A.template head<2>().template cast<double>() - c).norm() +
+                                          f * (B.template head<2>().template cast<double>() - c).norm();
+            const Vec2<S> dd = d.template cast<S>();
+            const auto lam = push(Vec2<S>(rs.centre + r_out * dd), rs.centre, z);
+            double rho = rho_b;
+            if (lam) {
+              const double rho_c = double(r_out * (S(1) - *lam));
+              if (rho_c <= rho_b) {
+                rho = rho_c;
+                e.contact = true;
+              } else if (rho_c - rho_b > double(opt.protection_tolerance_mm)) {
+                const Vec2<S> xy = (c + rho_b * d).template cast<S>();
+                const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
+                if (pen > opt.protection_tolerance_mm) e.penetration_mm = pen;
+              } else {
+                e.contact = true;
+              }
+            } else {
+              ++miss;
+            }
+            const Eigen::Vector2d xy = c + rho * d;
+            e.p = Vec3<S>(S(xy.x()), S(xy.y()), z);
+          }
+          out.push_back(e);
+        }
+      }
+      missed2 += miss;
+    });
+  }
+  L.missed_contacts = missed.load() + missed2.load();
+  auto count = [&](S p) {
     if (p > 0) {
       ++L.protection_points;
       L.max_penetration_mm = std::max(L.max_penetration_mm, p);
     }
+  };
+  for (const S p : L.penetration_mm) count(p);
+  for (const auto& ex : L.extra)
+    for (const auto& e : ex) count(e.penetration_mm);
   return L;
 }
 

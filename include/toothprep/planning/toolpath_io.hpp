@@ -92,7 +92,7 @@ inline const nlohmann::json& member(const nlohmann::json& j, const char* key, co
 }
 inline double number(const nlohmann::json& j, const std::string& source, const std::string& where) {
   if (!j.is_number()) json_fail(source, where + ": expected a number");
-  const double v = j.get<double>();
+  const double v = j.template get<double>();
   if (!std::isfinite(v)) json_fail(source, where + ": not finite");
   return v;
 }
@@ -109,24 +109,24 @@ Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& sourc
   using planning::detail::number;
   if (!j.is_object()) json_fail(source, "the document is not a JSON object");
   const auto& fmt = member(j, "format", source, "document");
-  if (!fmt.is_string() || fmt.get<std::string>() != kToolpathFormat)
+  if (!fmt.is_string() || fmt.template get<std::string>() != kToolpathFormat)
     json_fail(source, "\"format\" is not \"" + std::string(kToolpathFormat) + "\"");
   const auto& ver = member(j, "version", source, "document");
-  if (!ver.is_number_integer() || ver.get<int>() < 1 || ver.get<int>() > kToolpathFormatVersion)
+  if (!ver.is_number_integer() || ver.template get<int>() < 1 || ver.template get<int>() > kToolpathFormatVersion)
     json_fail(source, "unsupported \"version\" " + ver.dump() + " (this reader knows 1.." + std::to_string(kToolpathFormatVersion) + ")");
   Toolpath<S> tp;
   const auto& tooth = member(j, "tooth", source, "document");
   if (!tooth.is_string()) json_fail(source, "\"tooth\" is not a string");
   try {
-    tp.tooth = parse_tooth_kind(tooth.get<std::string>());
+    tp.tooth = parse_tooth_kind(tooth.template get<std::string>());
   } catch (const InputError& e) {
     json_fail(source, e.what());
   }
   const auto& cut = member(j, "cutter", source, "document");
   const auto& kind = member(cut, "kind", source, "cutter");
-  if (!kind.is_string() || !parse_cutter_kind(kind.get<std::string>()))
+  if (!kind.is_string() || !parse_cutter_kind(kind.template get<std::string>()))
     json_fail(source, "cutter: unknown \"kind\" " + kind.dump());
-  tp.cutter.kind = *parse_cutter_kind(kind.get<std::string>());
+  tp.cutter.kind = *parse_cutter_kind(kind.template get<std::string>());
   tp.cutter.radius_mm = number(member(cut, "radius_mm", source, "cutter"), source, "cutter.radius_mm");
   tp.cutter.flute_length_mm = number(member(cut, "flute_length_mm", source, "cutter"), source, "cutter.flute_length_mm");
   tp.cutter.corner_radius_mm = number(member(cut, "corner_radius_mm", source, "cutter"), source, "cutter.corner_radius_mm");
@@ -157,15 +157,15 @@ Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& sourc
     ToolpathPoint<S> q;
     for (int k = 0; k < 3; ++k) q.p_T[k] = S(number(row[std::size_t(k)], source, where));
     for (int k = 0; k < 3; ++k) q.yaw_T[k] = S(number(row[std::size_t(3 + k)], source, where));
-    if (!row[6].is_string() || !parse_segment(row[6].get<std::string>()))
+    if (!row[6].is_string() || !parse_segment(row[6].template get<std::string>()))
       json_fail(source, where + ": unknown segment " + row[6].dump());
-    q.segment = *parse_segment(row[6].get<std::string>());
+    q.segment = *parse_segment(row[6].template get<std::string>());
     q.feed_mm_s = S(number(row[7], source, where + ".feed_mm_s"));
     q.time_s = S(number(row[8], source, where + ".time_s"));
     if (!row[9].is_number_integer()) json_fail(source, where + ": layer is not an integer");
-    q.layer = row[9].get<int>();
+    q.layer = row[9].template get<int>();
     if (!row[10].is_boolean()) json_fail(source, where + ": contact is not a boolean");
-    q.contact = row[10].get<bool>();
+    q.contact = row[10].template get<bool>();
     tp.points.push_back(q);
   }
   const auto& prot = member(j, "protection_points", source, "document");
@@ -173,9 +173,9 @@ Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& sourc
   for (std::size_t i = 0; i < prot.size(); ++i) {
     const std::string where = "protection_points[" + std::to_string(i) + "]";
     const auto& idx = member(prot[i], "index", source, where);
-    if (!idx.is_number_unsigned() || idx.get<std::size_t>() >= tp.points.size())
+    if (!idx.is_number_unsigned() || idx.template get<std::size_t>() >= tp.points.size())
       json_fail(source, where + ": index is not a valid point index");
-    tp.protection_points.push_back({idx.get<std::size_t>(), S(number(member(prot[i], "penetration_mm", source, where), source, where))});
+    tp.protection_points.push_back({idx.template get<std::size_t>(), S(number(member(prot[i], "penetration_mm", source, where), source, where))});
   }
   return tp;
 }

@@ -309,8 +309,16 @@ class Executor {
     const auto& plan = res.plan;
     const RobotState base = s;
     double last_t = s.timestamp_s;
-    // Heartbeat first, so the program reads a stable sequence when it starts.
+    // Heartbeat first, and wait until the controller holds it: a command left in the register by an
+    // earlier session (finish, stop) must not reach the new program.
     if (!send_heartbeat(res, ControlCommand::idle, last_t)) return;
+    for (int k = 0; s.command_echo != static_cast<std::int32_t>(ControlCommand::idle); ++k) {
+      if (k > opt_.ready_timeout_cycles)
+        return abort(res, Fault::program_not_ready, "the controller never showed the idle command", s.timestamp_s);
+      if (!next_state(res, s, last_t, false)) return;
+      if (auto f = check_state(s, base, false)) return abort(res, f->first, f->second, s.timestamp_s);
+      if (!send_heartbeat(res, ControlCommand::idle, s.timestamp_s)) return;
+    }
     try {
       conn_.start_program(control_program(opt_.program));
     } catch (const std::exception& e) {

@@ -57,6 +57,7 @@ struct RobotState {
   double speed_scaling = 0;
   std::int32_t ack_seq = 0;                           ///< last target sequence the program applied
   ProgramStatus program_status = ProgramStatus::not_running;
+  std::int32_t command_echo = -1;                     ///< the command register as the controller holds it
 };
 
 /// Outcome of one state read.

@@ -13,7 +13,9 @@
 /// | input_double_register_R..R+5  | in        | joint target q1..q6, rad |
 /// | output_int_register_R         | out       | acknowledged sequence (the last target applied) |
 /// | output_int_register_R+1       | out       | status (`ProgramStatus`) |
-/// The program applies a target when the sequence changes while the command is "follow" (servoj with
+/// The program acts on "follow" and "finish" only after it has seen "idle" once (so a command left in the
+/// register by an earlier session never reaches it); "stop" is obeyed at any time. It applies a target
+/// when the sequence changes while the command is "follow" (servoj with
 /// t = one control period, so it runs once per 2 ms cycle), holds the last target otherwise, and calls
 /// stopl when (a) the command is "stop", or (b) no new target arrived for `watchdog_cycles` cycles
 /// after following began (its own watchdog). rtde_set_watchdog on the command register (the client
@@ -90,17 +92,21 @@ inline std::string control_program(const ControlProgramOptions& o = {}) {
     << "  q = get_actual_joint_positions()\n"
     << "  stale = 0\n"
     << "  following = False\n"
+    << "  armed = False\n"
     << "  while True:\n"
     << "    cmd = read_input_integer_register(" << r1 << ")\n"
-    << "    if cmd == 2:\n"
-    << "      break\n"
-    << "    elif cmd == 3:\n"
+    << "    if cmd == 0:\n"
+    << "      armed = True\n"
+    << "    end\n"
+    << "    if cmd == 3:\n"
     << "      stopl(" << a << ")\n"
     << "      write_output_integer_register(" << r1 << ", 5)\n"
     << "      halt\n"
+    << "    elif armed and cmd == 2:\n"
+    << "      break\n"
     << "    end\n"
     << "    seq = read_input_integer_register(" << r << ")\n"
-    << "    if cmd == 1 and seq != last:\n"
+    << "    if armed and cmd == 1 and seq != last:\n"
     << "      q = [";
   for (int j = 0; j < 6; ++j) s << (j ? ", " : "") << "read_input_float_register(" << (R + j) << ")";
   s << "]\n"

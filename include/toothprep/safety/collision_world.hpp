@@ -44,6 +44,10 @@ struct PartClearance {
   Vec3<double> p_part_S = Vec3<double>::Zero();    ///< nearest point on the solid (exact queries only)
   Vec3<double> p_scan_S = Vec3<double>::Zero();    ///< nearest point on the obstacles (exact queries only)
   int face = -1;            ///< obstacle face id (ObstacleMesh index) of the nearest point, -1 if unknown
+  /// Path checks: the solid grown by the clearance c (radius + c, length + 2c) overlaps the scan. Never
+  /// misses a pose closer than c; near the rims of flat ends it may flag poses up to √2·c away (the
+  /// grown cylinder's corners); at exact distance samples it is refined to distance < c.
+  bool below_clearance = false;
 };
 
 class CollisionWorld {
@@ -104,13 +108,19 @@ class CollisionWorld {
   /// Collision: FCL's exact primitive test (fcl::Cylinderd / fcl::Boxd against the triangles), which also
   /// catches obstacle triangles wholly inside the solid; `distance_mm` is 0 when it collides.
   PartClearance part_clearance(std::size_t i, const Isometry3<double>& X_SH, double abs_err_mm = 0) const {
-    const fcl::Transform3d X_SP(X_SH * solids_[i].X_HP);
-    PartClearance c;
     if (part_collides(i, X_SH)) {
+      PartClearance c;
       c.distance_mm = 0;
       c.collision = true;
       return c;
     }
+    return part_distance(i, X_SH, abs_err_mm);
+  }
+
+  /// The distance half of `part_clearance` alone (no collision test; 0 if the meshes intersect).
+  PartClearance part_distance(std::size_t i, const Isometry3<double>& X_SH, double abs_err_mm = 0) const {
+    const fcl::Transform3d X_SP(X_SH * solids_[i].X_HP);
+    PartClearance c;
     fcl::DistanceRequestd req;
     req.enable_nearest_points = true;
     req.abs_err = abs_err_mm;
@@ -132,6 +142,16 @@ class CollisionWorld {
   bool collides_grown(std::size_t i, const Isometry3<double>& X_SH, double grow_mm) const {
     if (grow_mm <= 0) return part_collides(i, X_SH);
     return collide_shape(*make_shape(solids_[i], grow_mm), X_SH * solids_[i].X_HP);
+  }
+
+  /// Part i grown by `grow_mm` as an FCL shape, for repeated `collides_shape` calls.
+  std::shared_ptr<fcl::CollisionGeometryd> grown_shape(std::size_t i, double grow_mm) const {
+    return make_shape(solids_[i], std::max(0.0, grow_mm));
+  }
+
+  /// Overlap of a shape made by `grown_shape(i, ·)` placed like part i at X_SH.
+  bool collides_shape(const fcl::CollisionGeometryd& g, std::size_t i, const Isometry3<double>& X_SH) const {
+    return collide_shape(g, X_SH * solids_[i].X_HP);
   }
 
   /// Broad phase: a certified lower bound on part i's distance at pose X_SH from a cover of the solid

@@ -11,14 +11,16 @@
 /// - broad phase: where that bound is below the world's cull margin, a sphere cover of the solid is
 ///   measured against the scan's AABB tree (a few µs): a certified lower bound; at or above the margin
 ///   no FCL query is needed;
-/// - exact queries (collision flag + distance) only where the solid may be within the margin, and there
-///   only when the solid has moved more than the resolution since the last exact query (the value
-///   reported in between is the certified lower bound d_A − δ, `exact = false`, and a pose is reported
-///   collision-free only if that bound is > 0).
-/// Distances at or beyond the margin are reported as lower bounds (≥ margin); below it they are the FCL
-/// distances of the tessellated solids (low by at most the tessellation error). Work is split into
-/// contiguous chunks over `threads` std::threads; each chunk starts with fresh queries, so results do
-/// not depend on the thread count beyond which poses got exact values.
+/// - within the margin, the flags are exact at every pose: FCL's primitive collide (a few µs) for
+///   `collision`, and the solid grown by the clearance for `below_clearance`;
+/// - exact FCL distances (≈ 0.1–0.3 ms each) are sampled only when the solid has moved more than
+///   `abs_resolution_mm + rel_resolution · d` since the last sample; in between the distance reported is
+///   the certified lower bound max(d_sample − δ, sphere bound, clearance if not below it),
+///   `exact = false`. Set both resolutions to 0 for an exact distance at every pose within the margin.
+/// Distances at or beyond the margin are reported as lower bounds (≥ margin); below it the samples are
+/// the FCL distances of the tessellated solids (low by at most the tessellation error). Work is split
+/// into contiguous chunks over `threads` std::threads; each chunk starts with fresh queries, so the
+/// flags do not depend on the thread count (only which poses got distance samples).
 ///
 /// Tunnelling between samples: if between consecutive poses a solid may have moved further than the
 /// sum of its two clearances (δ > d_A + d_B), it could have passed through a thin obstacle unseen; such
@@ -37,8 +39,8 @@ namespace toothprep::safety {
 
 struct PathCheckOptions {
   double clearance_mm = 0.0;         ///< required clearance; closer = a violation (touching = collision)
-  double abs_resolution_mm = 0.02;   ///< re-query when a solid moved this much since its last exact query …
-  double rel_resolution = 0.05;      ///< … plus this fraction of its last distance
+  double abs_resolution_mm = 0.5;    ///< exact distance samples when a solid moved this much since the last …
+  double rel_resolution = 0.25;      ///< … plus this fraction of that sample's distance (0, 0: every pose)
   int threads = 2;                   ///< std::threads (≥ 1)
   std::vector<char> check_part;      ///< per part index: 1 = check; empty = all parts
 };
@@ -81,29 +83,28 @@ struct PathClearance {
 namespace detail {
 
 struct ChunkCounters {
-  std::size_t exact = 0, broad = 0, skipped = 0;
+  std::size_t exact = 0, broad = 0, skipped = 0, collide = 0;
 };
 
 inline void check_chunk(const CollisionWorld& w, std::span<const Isometry3<double>> X_SH, std::size_t begin,
                         std::size_t end, const PathCheckOptions& opt, std::vector<PartClearance>& out,
                         ChunkCounters& cnt) {
   const std::size_t np = w.num_parts();
-  const double margin = w.cull_margin_mm();
+  const double margin = std::max(w.cull_margin_mm(), opt.clearance_mm);
   for (std::size_t p = 0; p < np; ++p) {
     if (!opt.check_part.empty() && !opt.check_part[p]) continue;
-    std::size_t ref = end;         // pose of the last query (exact or broad) for this part
-    double ref_lb = 0;             // its lower bound
-    bool ref_exact = false;
+    const auto grown = opt.clearance_mm > 0 ? w.grown_shape(p, opt.clearance_mm) : nullptr;
+    std::size_t ref = end;       // pose of the last bound (for the far skip)
+    double ref_lb = 0;
+    std::size_t ex = end;        // pose of the last exact distance
+    double ex_d = 0;
     for (std::size_t i = begin; i < end; ++i) {
       PartClearance& c = out[i * np + p];
+      c.exact = false;
       if (ref != end) {
-        const double delta = w.motion_bound(p, X_SH[ref], X_SH[i]);
-        const double lb = ref_lb - delta;
-        const double res = opt.abs_resolution_mm + opt.rel_resolution * ref_lb;
-        // Skip: still proven beyond the margin, or exact recently and moved less than the resolution.
-        if (lb >= margin || (ref_exact && lb > 0 && delta <= res)) {
+        const double lb = ref_lb - w.motion_bound(p, X_SH[ref], X_SH[i]);
+        if (lb >= margin) {   // still proven beyond the margin (and so beyond the clearance)
           c.distance_mm = lb;
-          c.exact = false;
           ++cnt.skipped;
           continue;
         }
@@ -112,18 +113,46 @@ inline void check_chunk(const CollisionWorld& w, std::span<const Isometry3<doubl
       const double blb = w.lower_bound(p, X_SH[i], 4 * margin);
       if (blb >= margin) {
         c.distance_mm = blb;
-        c.exact = false;
         ref = i;
         ref_lb = blb;
-        ref_exact = false;
         continue;
       }
-      ++cnt.exact;
-      c = w.part_clearance(p, X_SH[i]);
-      c.exact = true;
+      // Within the margin: exact flags by FCL's primitive tests, every pose.
+      ++cnt.collide;
+      if (w.part_collides(p, X_SH[i])) {
+        c.distance_mm = 0;
+        c.collision = true;
+        c.below_clearance = true;
+        c.exact = true;
+        ref = i;
+        ref_lb = 0;
+        ex = i;
+        ex_d = 0;
+        continue;
+      }
+      if (grown) {
+        ++cnt.collide;
+        c.below_clearance = w.collides_shape(*grown, p, X_SH[i]);
+      }
+      // Distance: exact FCL sample when the part moved more than the spacing since the last sample (or
+      // the last sample was a collision); in between the certified bound max(d_e − δ, sphere bound).
+      const double delta = ex != end ? w.motion_bound(p, X_SH[ex], X_SH[i]) : 0.0;
+      const double spacing = opt.abs_resolution_mm + opt.rel_resolution * ex_d;
+      if (ex != end && ex_d > 0 && delta <= spacing) {
+        c.distance_mm = std::max({ex_d - delta, blb, 0.0});
+        if (!c.below_clearance && opt.clearance_mm > 0) c.distance_mm = std::max(c.distance_mm, opt.clearance_mm);
+        ++cnt.skipped;
+      } else {
+        ++cnt.exact;
+        const bool below = c.below_clearance;
+        c = w.part_distance(p, X_SH[i]);
+        c.below_clearance = below && c.distance_mm < opt.clearance_mm;
+        c.exact = true;
+        ex = i;
+        ex_d = c.distance_mm;
+      }
       ref = i;
       ref_lb = c.distance_mm;
-      ref_exact = true;
     }
   }
 }
@@ -178,7 +207,7 @@ inline PathClearance check_path(const CollisionWorld& world, std::span<const Iso
         ++s.num_collisions;
         s.first_collision = std::min(s.first_collision, i);
       }
-      const bool bad = c.collision || c.distance_mm < opt.clearance_mm;
+      const bool bad = c.collision || c.below_clearance;
       if (bad) {
         if (!in_run) {
           v = ClearanceViolation{p, i, i, c.distance_mm, i, c.collision};

@@ -55,7 +55,8 @@ struct YawSearchOptions {
 };
 
 /// The arm for reachability-aware search (optional): flange poses X_BF = X_BS · X_SH · X_HF.
-template <pose::RobotModel R>
+/// R must model pose::RobotModel (checked where it is used).
+template <class R>
 struct RobotCheck {
   const R* robot = nullptr;
   Isometry3<double> X_BS = Isometry3<double>::Identity();   ///< registration: robot base ← scan

@@ -73,7 +73,7 @@ struct SweepWorker {
         const std::size_t r = f.row(j, i);
         if (!(f.lo[r] <= f.hi[r]) || f.hi[r] <= zlow || f.lo[r] >= ztop) continue;
         const Interval<S> iv = swept_z(prof, m, g.coord(0, i), cy);
-        if (iv.empty()) continue;
+        if (iv.empty() || f.hi[r] <= iv.lo || f.lo[r] >= iv.hi) continue;
         const S rem = subtract_interval(f.rows[r], iv.lo, iv.hi);
         if (rem > 0) {
           f.refresh_extent(r);
@@ -83,16 +83,62 @@ struct SweepWorker {
     }
   }
 
-  // x-dexels (w = 0, outer y) or y-dexels (w = 1, outer x); inner index is z.
-  void h_family(DexelFamily<S>& f, const DexelGrid<S>& g, const Move<S>& m) const {
+  // x-dexels (w = 0, outer y) or y-dexels (w = 1, outer x); inner index is z. These families only shape
+  // the final surface (volumes come from the z-dexels), and subtracting two overlapping intervals one
+  // after the other equals subtracting their union, so each row keeps a pending interval that grows
+  // while consecutive moves overlap it and is subtracted when a disjoint one arrives (or at the end).
+  // Rows are also grouped in blocks of kBlock consecutive heights with a conservative common extent,
+  // so a move skips a block at once when its footprint misses the block's material.
+  static constexpr int kBlock = 8;
+  struct HState {
+    std::vector<Interval<S>> pending;   // per row
+    std::vector<Interval<S>> block;     // per (outer, block)
+    int blocks_per_column = 0;
+    void init(const DexelFamily<S>& f) {
+      pending.assign(f.rows.size(), Interval<S>{});
+      blocks_per_column = (f.count_n + kBlock - 1) / kBlock;
+      block.assign(static_cast<std::size_t>(f.count_o) * static_cast<std::size_t>(blocks_per_column), Interval<S>{});
+      for (int a = 0; a < f.count_o; ++a)
+        for (int b = 0; b < blocks_per_column; ++b) refresh_block(f, a, b);
+    }
+    void refresh_block(const DexelFamily<S>& f, int a, int b) {
+      Interval<S> e;
+      for (int k = b * kBlock; k < std::min(f.count_n, (b + 1) * kBlock); ++k) {
+        const std::size_t r = f.row(a, k);
+        if (!(f.lo[r] <= f.hi[r])) continue;
+        if (e.empty()) e = {f.lo[r], f.hi[r]};
+        else { e.lo = std::min(e.lo, f.lo[r]); e.hi = std::max(e.hi, f.hi[r]); }
+      }
+      block[static_cast<std::size_t>(a) * static_cast<std::size_t>(blocks_per_column) + static_cast<std::size_t>(b)] = e;
+    }
+  };
+  static void flush(DexelFamily<S>& f, HState& st, int a, int k) {
+    const std::size_t r = f.row(a, k);
+    Interval<S>& p = st.pending[r];
+    if (p.empty()) return;
+    if (subtract_interval(f.rows[r], p.lo, p.hi) > 0) {
+      f.refresh_extent(r);
+      st.refresh_block(f, a, k / kBlock);
+    }
+    p = Interval<S>{};
+  }
+  void flush_all(DexelFamily<S>& f, HState& st) const {
+    if (!f.present()) return;
+    for (int a = 0; a < f.count_o; ++a) {
+      if (!owns(a)) continue;
+      for (int k = 0; k < f.count_n; ++k) flush(f, st, a, k);
+    }
+  }
+  void h_family(DexelFamily<S>& f, HState& st, const DexelGrid<S>& g, const Move<S>& m) const {
     if (!f.present()) return;
     const int u = f.axes.w, v = f.axes.o;
     const S R = prof.r_max;
     const S v0 = std::min(m.p0[v], m.p1[v]) - R, v1 = std::max(m.p0[v], m.p1[v]) + R;
-    const S zlow = std::min(m.p0.z(), m.p1.z()), ztop = std::max(m.p0.z(), m.p1.z()) + prof.L;
+    const S zlow = std::min(m.p0.z(), m.p1.z()), zmax_m = std::max(m.p0.z(), m.p1.z()), ztop = zmax_m + prof.L;
     const int a0 = std::max(0, g.index_ceil(v, v0)), a1 = std::min(f.count_o - 1, g.index_floor(v, v1));
     const int k0 = std::max(0, g.index_ceil(2, zlow)), k1 = std::min(f.count_n - 1, g.index_floor(2, ztop));
     if (k0 > k1) return;
+    const std::size_t bpc = static_cast<std::size_t>(st.blocks_per_column);
     for (int a = a0; a <= a1; ++a) {
       if (!owns(a)) continue;
       const S cv = g.coord(v, a);
@@ -100,23 +146,37 @@ struct SweepWorker {
       if (foot.empty()) continue;
       bool have_cyl = false;
       Interval<S> cyl;
-      for (int k = k0; k <= k1; ++k) {
-        const std::size_t r = f.row(a, k);
-        if (!(f.lo[r] <= f.hi[r]) || f.hi[r] <= foot.lo || f.lo[r] >= foot.hi) continue;
-        const S cz = g.coord(2, k);
-        Interval<S> iv;
-        const S h = cz - m.p0.z();
-        if (!m.sloped && h >= prof.cyl_start && h <= prof.L) {
-          if (!have_cyl) {
-            cyl = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], prof.r_cyl, cv);
-            have_cyl = true;
+      for (int b = k0 / kBlock; b <= k1 / kBlock; ++b) {
+        const Interval<S>& be = st.block[static_cast<std::size_t>(a) * bpc + static_cast<std::size_t>(b)];
+        if (be.empty() || be.hi <= foot.lo || be.lo >= foot.hi) continue;
+        const int kb0 = std::max(k0, b * kBlock), kb1 = std::min(k1, b * kBlock + kBlock - 1);
+        for (int k = kb0; k <= kb1; ++k) {
+          const std::size_t r = f.row(a, k);
+          if (!(f.lo[r] <= f.hi[r]) || f.hi[r] <= foot.lo || f.lo[r] >= foot.hi) continue;
+          const S cz = g.coord(2, k);
+          Interval<S> iv;
+          const S h = cz - m.p0.z();
+          if (m.sloped && cz >= zmax_m && cz - prof.L <= zlow) {
+            iv = foot;   // the whole move passes this height: the stadium of the full segment
+          } else if (!m.sloped && h >= prof.cyl_start && h <= prof.L) {
+            if (!have_cyl) {
+              cyl = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], prof.r_cyl, cv);
+              have_cyl = true;
+            }
+            iv = cyl;
+          } else {
+            iv = swept_horizontal(prof, m, u, v, cv, cz);
           }
-          iv = cyl;
-        } else {
-          iv = swept_horizontal(prof, m, u, v, cv, cz);
+          if (iv.empty() || f.hi[r] <= iv.lo || f.lo[r] >= iv.hi) continue;
+          Interval<S>& p = st.pending[r];
+          if (!p.empty() && iv.lo <= p.hi && iv.hi >= p.lo) {
+            p.lo = std::min(p.lo, iv.lo);
+            p.hi = std::max(p.hi, iv.hi);
+          } else {
+            flush(f, st, a, k);
+            p = iv;
+          }
         }
-        if (iv.empty()) continue;
-        if (subtract_interval(f.rows[r], iv.lo, iv.hi) > 0) f.refresh_extent(r);
       }
     }
   }
@@ -163,6 +223,9 @@ RemovalResult<S> sweep_toolpath(DexelVolume<S>& stock, const Toolpath<S>& path, 
   int T = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
   T = std::max(1, std::min(T, 64));
   std::vector<std::vector<std::int64_t>> acc(static_cast<std::size_t>(T)), nacc(static_cast<std::size_t>(T));
+  typename detail::SweepWorker<S>::HState hx, hy;
+  if (stock.family[0].present()) hx.init(stock.family[0]);
+  if (stock.family[1].present()) hy.init(stock.family[1]);
   const auto work = [&](int t) {
     detail::SweepWorker<S> wk{prof, t, T};
     auto& a = acc[static_cast<std::size_t>(t)];
@@ -173,10 +236,12 @@ RemovalResult<S> sweep_toolpath(DexelVolume<S>& stock, const Toolpath<S>& path, 
       const Move<S>& m = moves[mi];
       const std::size_t pi = owner[mi];
       wk.z_family(stock.family[2], stock.grid, m, a[pi]);
-      wk.h_family(stock.family[0], stock.grid, m);
-      wk.h_family(stock.family[1], stock.grid, m);
+      wk.h_family(stock.family[0], hx, stock.grid, m);
+      wk.h_family(stock.family[1], hy, stock.grid, m);
       if (neighbours) wk.z_family(neighbours->family[2], neighbours->grid, m, na[pi]);
     }
+    wk.flush_all(stock.family[0], hx);
+    wk.flush_all(stock.family[1], hy);
   };
   if (T == 1) {
     work(0);

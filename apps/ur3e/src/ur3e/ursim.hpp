@@ -163,7 +163,7 @@ class UrSim {
   std::int32_t safety_mode_ = 1, safety_status_ = 1, robot_mode_ = 7;
   std::uint32_t runtime_state_ = 1;
   // program
-  bool prog_running_ = false, prog_paused_ = false, following_ = false;
+  bool prog_running_ = false, prog_paused_ = false, following_ = false, armed_ = false;
   int R_ = 24, watchdog_cycles_ = 2;
   double rtde_watchdog_hz_ = 10;
   std::int32_t last_seq_ = 0;

@@ -63,24 +63,45 @@ inline std::string quote(std::string_view token) {
   return out + "'";
 }
 
+/// A whole file's bytes (not zero-initialised before reading: a 50 MB STL is read once, not
+/// written twice).
+class FileBytes {
+ public:
+  std::string_view view() const { return {data_.get(), size_}; }
+  std::size_t size() const { return size_; }
+
+  void reserve_exact(std::size_t n) {
+    if (n <= capacity_) return;
+    std::unique_ptr<char[]> bigger(new char[n]);
+    if (size_) std::memcpy(bigger.get(), data_.get(), size_);
+    data_ = std::move(bigger);
+    capacity_ = n;
+  }
+  char* end() { return data_.get() + size_; }
+  std::size_t room() const { return capacity_ - size_; }
+  void grow(std::size_t n) { size_ += n; }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+
 /// Reads a whole file into memory. Throws IoError naming the file when it cannot be opened or read.
-inline std::string read_file(const std::filesystem::path& path) {
+inline FileBytes read_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(name, "", "is a directory, not a mesh file");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) fail(name, "", std::string("cannot open for reading (") + std::strerror(errno) + ")");
-  std::string data;
+  FileBytes data;
   const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > 0) data.resize(static_cast<std::size_t>(size));
-  std::size_t got = data.empty() ? 0 : std::fread(data.data(), 1, data.size(), f.get());
-  data.resize(got);
-  // The file may have grown, or file_size may not apply (a pipe): read on until the end.
-  char chunk[1 << 16];
+  data.reserve_exact(ec ? std::size_t(1) << 16 : static_cast<std::size_t>(size) + 1);
+  // Read until the end: the file may have grown, or file_size may not apply (a pipe).
   for (;;) {
-    const std::size_t n = std::fread(chunk, 1, sizeof chunk, f.get());
+    if (data.room() == 0) data.reserve_exact(2 * data.size() + (std::size_t(1) << 16));
+    const std::size_t n = std::fread(data.end(), 1, data.room(), f.get());
     if (n == 0) break;
-    data.append(chunk, n);
+    data.grow(n);
   }
   if (std::ferror(f.get())) fail(name, "", "read error (" + std::string(std::strerror(errno)) + ")");
   return data;

@@ -63,6 +63,26 @@ class GridBuilder {
     }
   }
 
+  /// Closes a thin convex ring (counter-clockwise seen from +z, elongated along x) with a zigzag of
+  /// #ring − 2 triangles between its two long sides, starting at vertex `hi` (the +x end) and advancing
+  /// the side whose next vertex lies further towards +x. No interior vertices, no slivers across the ring.
+  void zipper(const std::vector<int>& ring, std::size_t hi, std::uint8_t label) {
+    const std::size_t n = ring.size();
+    auto x = [&](std::size_t k) { return v_[static_cast<std::size_t>(ring[k % n])].x(); };
+    std::size_t a = (hi + 1) % n, b = (hi + n - 1) % n;
+    add(ring[b], ring[hi], ring[a], label, false);
+    while ((a + 1) % n != b) {
+      const std::size_t an = (a + 1) % n, bn = (b + n - 1) % n;
+      if (x(an) >= x(bn)) {
+        add(ring[b], ring[a], ring[an], label, false);
+        a = an;
+      } else {
+        add(ring[b], ring[a], ring[bn], label, false);
+        b = bn;
+      }
+    }
+  }
+
   const std::vector<Vec3<double>>& vertices() const { return v_; }
   const std::vector<std::uint8_t>& labels() const { return lab_; }
   std::size_t num_faces() const { return f_.size(); }

@@ -77,7 +77,7 @@ struct ToothParams {
   // Anterior.
   double wall_fraction = 0.45, r_ridge = 0.55, t_half = 0.15, t_eps = 0.02, t_y = 0;
   double edge_peak = 7, edge_curv = 0.08, edge_cone = 0;  // E(x) = peak − curv·x² − cone·(√(x²+¼)−½)
-  double dome = 0.08;
+  double edge_bevel = 0.1;  // the incisal edge falls lingually by this much per mm (unique apex)
   // Unprepared.
   double red_ax = 1.3, red_occ = 1.8, red_h_top = 1.3;
   double bulge_buccal = 0.5, bulge_lingual = 0.4, bulge_prox = 0.35;
@@ -211,6 +211,11 @@ struct ToothMeshes {
   Vec3<double> origin_C = Vec3<double>::Zero();  ///< origin of T in the construction frame
 };
 
+/// Anterior teeth: the incisal plane at the proximal ends leans this much more than the wall (rad), and
+/// the rim correspondence may twist by up to these angles (degrees) at the ends and at the labial/lingual sides.
+inline constexpr double kProximalIncline = 12.0 * 3.14159265358979323846 / 180.0;
+inline constexpr double kTwistEnds = 25.0, kTwistSides = 30.0;
+
 inline double smoothstep3(double s) { return s * s * (3 - 2 * s); }
 
 /// Window of the occlusal anatomy over the cap parameter s (1 at the rim, 0 at the centre).
@@ -318,7 +323,8 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
         double z_wt, d_wt;
         wall_top(p, zr, P.alpha, z_wt, d_wt);  // nominal lean: an undercut must not move the incisal edge
         const double dz = zr - P.r_ridge - z_wt;
-        hT[side] = M.h(p) - d_wt - (P.r_ridge + dz * std::sin(P.alpha)) / std::cos(P.alpha);
+        const double lam = P.alpha + kProximalIncline;
+        hT[side] = M.h(p) - d_wt - (P.r_ridge + dz * std::sin(lam)) / std::cos(lam);
       }
       Tc.cx = (hT[0] - hT[1]) / 2;
       Tc.sx = std::max(0.1, ((hT[0] + hT[1]) / 2 - Tc.rho) / std::sqrt(1 + Tc.eps * Tc.eps));
@@ -349,7 +355,7 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
       const double pj = phi[static_cast<std::size_t>(j)];
       // Near the proximal ends (φ ≈ 0, π) the incisal plane is nearly as steep as the wall, so no twist.
       const double sp = std::sin(pj);
-      const double max_twist = 25.0 * kPi / 180.0 * sp * sp;
+      const double max_twist = (kTwistEnds + (kTwistSides - kTwistEnds) * sp * sp) * kPi / 180.0;
       t_phi[static_cast<std::size_t>(j)] = pj + std::clamp(ta - pj, -max_twist, max_twist);
     }
   }
@@ -383,7 +389,7 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
       const double tp = t_phi[static_cast<std::size_t>(j)];
       c.T = Tc.point(tp);
       c.nT = Vec2<double>(std::cos(tp), std::sin(tp));
-      c.zr = edge(c.T.x());
+      c.zr = edge(c.T.x()) + P.edge_bevel * (c.T.y() - Tc.cy);
       wall_top(c.phi, c.zr, c.lean, c.z_wt, c.d_wt);
       if (c.d_wt > 0.9 * c.R || c.d_wt < 0)
         throw InputError("phantom: shoulder width and convergence too large for this kind (the axial walls would fold)");
@@ -528,15 +534,15 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
     Z0 = edge(Tc.cx);
   }
 
-  // --- Cap rings (s from 1 at the rim to 0 at the pole), decimated by powers of two. ---
+  // --- Cap rings (s from 1 at the rim to 0 at the pole), decimated by powers of two. Posterior only: the
+  // thin incisal edge of anterior teeth is closed by a zigzag across the rim (no slivers). ---
   double rim_perim = 0, rim_radius = 0;
   for (int j = 0; j < N; ++j) {
     rim_perim += (rim[static_cast<std::size_t>((j + 1) % N)] - rim[static_cast<std::size_t>(j)]).norm();
     rim_radius = std::max(rim_radius, (rim[static_cast<std::size_t>(j)] - centre).norm());
   }
-  const int n_c = std::max(2, static_cast<int>(std::ceil(rim_radius / h)));
+  const int n_c = posterior ? std::max(2, static_cast<int>(std::ceil(rim_radius / h))) : 0;
   auto cap_z = [&](std::size_t j, double s, const Vec2<double>& q) {
-    if (!posterior) return edge(q.x()) + P.dome * (1 - s) * (1 - s);  // the incisal edge, slightly domed
     const double V = smoothstep3(s);
     return (1 - V) * Z0 + V * rim_z[j] + cap_window(s) * anatomy(q);
   };
@@ -554,12 +560,15 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
     cap.push_back(std::move(r));
   }
   const Vec3<double> pole = at(centre, cap_z(0, 0.0, centre));
+  std::size_t rim_hi = 0;  // anterior: the rim vertex at the +x end, where the zigzag starts
+  for (int j = 0; j < N; ++j)
+    if (rim[static_cast<std::size_t>(j)].x() > rim[rim_hi].x()) rim_hi = static_cast<std::size_t>(j);
 
   // --- Origin of T (paper's rule) in the construction frame. ---
   const auto& mring = prows.front();
   double zmin = 1e300;
   for (const auto& p : mring) zmin = std::min(zmin, p.z());
-  Vec2<double> o;
+  Vec2<double> o = Vec2<double>::Zero();
   if (posterior) {
     double A2 = 0, cx = 0, cy = 0;
     for (int j = 0; j < N; ++j) {
@@ -572,7 +581,10 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
     }
     o = Vec2<double>(cx / (3 * A2), cy / (3 * A2));
   } else {
-    o = centre;  // the pole is the unique highest vertex (checked below)
+    // The highest vertex of the prepared tooth (on the incisal rim: everything else is below the rim).
+    double zt = -1e300;
+    for (const auto& p : prows.back())
+      if (p.z() > zt) { zt = p.z(); o = p.head<2>(); }
   }
   const Vec3<double> origin(o.x(), o.y(), zmin);
 
@@ -599,16 +611,10 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
       g.strip(prev, cur, 4);
       prev = cur;
     }
-    const std::vector<int> top = g.add_ring({pole - origin});
-    g.strip(prev, top, 4);
+    if (posterior) g.strip(prev, g.add_ring({pole - origin}), 4);
+    else g.zipper(prev, rim_hi, 4);
     out.prepared = g.mesh();
     out.prepared_labels = g.labels();
-    if (!posterior) {
-      const Eigen::Index ip = top[0];
-      for (Eigen::Index i = 0; i < out.prepared.V.rows(); ++i)
-        if (i != ip && !(out.prepared.V(i, 2) < out.prepared.V(ip, 2)))
-          throw InputError("phantom: internal error, incisal apex is not the unique highest vertex");
-    }
   }
 
   // --- Unprepared mesh: bottom cap, root, margin (shared with prepared), crown, occlusal cap. ---
@@ -667,8 +673,8 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
         g.strip(prev, cur, 0);
         prev = cur;
       }
-      const std::vector<int> top = g.add_ring({pole + up - origin});
-      g.strip(prev, top, 0);
+      if (posterior) g.strip(prev, g.add_ring({pole + up - origin}), 0);
+      else g.zipper(prev, rim_hi, 0);
     }
     out.unprepared = g.mesh();
   }

@@ -1,0 +1,4 @@
+#pragma once
+/// \file
+/// Umbrella header of the design module: preparation targets derived from unprepared teeth.
+#include "toothprep/design/prepare_crown.hpp"
