@@ -1,6 +1,6 @@
 // AabbTree: build time and closest-point / ray queries per second on phantom molars (prepared tooth) of
 // ~23k, ~190k and ~1M triangles (PhantomOptions::resolution_mm = 0.15, 0.05, 0.022). Query points lie
-// within 1 mm of the surface (the planning and simulation use case). Figures: docs/perf-contact.md.
+// within 1 mm of the surface (the planning and simulation use case). Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <map>

@@ -2,7 +2,7 @@
 // cutter), and push-cutter / drop-cutter queries per second on phantom molars (prepared tooth, tooth
 // frame) of ~23k, ~190k and ~1M triangles (PhantomOptions::resolution_mm = 0.15, 0.05, 0.022), with one
 // and two threads. Push: radial pushes from 8 mm towards the tooth axis (the paper's axial strategy) at
-// layers z0 ∈ [0.3, 5] mm; drop: points over the occlusal surface. Figures: docs/perf-contact.md.
+// layers z0 ∈ [0.3, 5] mm; drop: points over the occlusal surface. Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
 // Mesh I/O throughput. A closed torus (R = 10 mm, r = 4 mm, tooth-sized) of n triangles is written
 // once per size to the temp directory as binary STL, binary PLY and OBJ; the benchmarks then read
 // it back: read_stl (soup), read_mesh (STL + weld at the automatic tolerance), the in-memory parse
-// alone, weld alone, and the PLY and OBJ readers. Figures: docs/perf-io.md.
+// alone, weld alone, and the PLY and OBJ readers. Figures: docs/performance.md.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -13,7 +13,7 @@ nlohmann::json write_phantom_case(const phantom::PhantomCase& c, const std::file
 
 Action add_demo(CLI::App& app, Context& ctx) {
   auto out = std::make_shared<std::string>("out/demo");
-  auto res = std::make_shared<double>(0.02);
+  auto res = std::make_shared<double>(0.04);
   app.add_option("--out", *out, "output directory")->capture_default_str();
   app.add_option("--resolution", *res, "simulation dexel spacing, mm")->capture_default_str();
   return [&ctx, out, res] {
@@ -30,6 +30,7 @@ Action add_demo(CLI::App& app, Context& ctx) {
     job.prep_name = (dir / "case" / "prepared.stl").string();
     job.scan = c.scan;
     job.original = c.unprepared;
+    job.scan_target_faces = c.scan_target_faces;
     TriMesh<double> nb;
     for (const auto& n : c.neighbours) nb = nb.V.rows() ? concatenate(nb, n) : n;
     if (nb.V.rows()) job.neighbours = nb;

@@ -3,6 +3,8 @@
 #include "plan_job.hpp"
 
 #include <fstream>
+#include <limits>
+#include <span>
 
 #include "cli_util.hpp"
 #include "report.hpp"
@@ -10,6 +12,7 @@
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/pose.hpp"
 #include "toothprep/robot/urscript.hpp"
+#include "toothprep/safety.hpp"
 
 namespace toothprep::cli {
 
@@ -82,6 +85,37 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   const auto robot = pose::ur3e<double>();
   const auto reach = pose::check_reachability(robot, std::span<const Isometry3<double>>(X_BF), std::span<const double>(times));
 
+  // Explicit collision check of the handpiece (bur, head, neck, body) against the scan, target excluded.
+  nlohmann::json collision = nullptr;
+  if (job.scan) {
+    safety::TargetExclusion ex;
+    ex.target_faces = job.scan_target_faces;
+    ex.target_mesh = job.original ? &*job.original : nullptr;
+    ex.finishing_line_S = res.plan.analysis.finishing_line.points;
+    ex.X_ST = tp.X_ST;
+    const auto obstacles = safety::obstacle_mesh(*job.scan, ex);
+    if (obstacles.mesh.F.rows() > 0) {
+      Progress cp("collisions");
+      cp.update(0);
+      const safety::CollisionWorld world(obstacles.mesh, hp);
+      const auto X_SH = pose::tool_poses_S(tp);
+      const auto clear = safety::check_path(world, std::span<const Isometry3<double>>(X_SH));
+      cp.update(1);
+      res.clearance_mm = clear.profile_mm;
+      double min_clear = std::numeric_limits<double>::infinity();
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < clear.profile_mm.size(); ++i)
+        if (clear.profile_mm[i] < min_clear) min_clear = clear.profile_mm[i], at = i;
+      const auto solids = pose::handpiece_solids(hp);
+      nlohmann::json runs = nlohmann::json::array();
+      for (const auto& v : clear.violations)
+        runs.push_back({{"part", v.part < solids.size() ? solids[v.part].name : std::to_string(v.part)}, {"first", v.first}, {"last", v.last},
+                        {"min_distance_mm", v.min_distance_mm}, {"at", v.at}, {"collision", v.collision}});
+      collision = {{"collision_free", clear.collision_free()}, {"min_clearance_mm", min_clear}, {"at_point", at}, {"violations", runs},
+                   {"obstacle_faces", obstacles.mesh.F.rows()}};
+    }
+  }
+
   std::filesystem::create_directories(job.out);
   write_toolpath_json((job.out / "toolpath.json").string(), tp);
   write_toolpath_csv((job.out / "toolpath.csv").string(), tp);
@@ -125,6 +159,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"unreachable_poses", reach.num_unreachable},
                  {"max_joint_speed_ratio", reach.max_speed_ratio},
                  {"min_wrist_sin", reach.min_wrist_sin},
+                 {"collision_check", collision},
                  {"out", job.out.string()}};
   {
     std::ofstream f(job.out / "plan.json");
@@ -143,6 +178,17 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
   say(ctx, "  UR3e: %s%s\n", reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
       nominal ? " (nominal registration)" : "");
+  if (!collision.is_null()) {
+    if (collision["collision_free"].get<bool>())
+      say(ctx, "  handpiece vs scan: collision-free, min clearance %.3f mm at point %zu\n", collision["min_clearance_mm"].get<double>(),
+          collision["at_point"].get<std::size_t>());
+    else
+      for (const auto& v : collision["violations"])
+        if (v["collision"].get<bool>())
+          say(ctx, "  WARNING: the %s touches the scan at points %zu..%zu (min distance %.3f mm at point %zu)\n",
+              v["part"].get<std::string>().c_str(), v["first"].get<std::size_t>(), v["last"].get<std::size_t>(),
+              v["min_distance_mm"].get<double>(), v["at"].get<std::size_t>());
+  }
   if (!reach.ok()) say(ctx, "  program.script was not written: first problem at pose %zu\n", reach.first_problem);
   say(ctx, "  wrote %s/{toolpath.json,toolpath.csv,%sreport.html,plan.json}\n", job.out.string().c_str(),
       reach.ok() ? "program.script," : "");

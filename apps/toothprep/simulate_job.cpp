@@ -116,7 +116,9 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
     report_summary["neighbour_intersection_mm3"] = rm.neighbour_intersection_mm3;
     report_summary["simulation_resolution_mm"] = resolution_mm;
   }
-  write_report(dir, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, &prepared_S, tp, {}, report_summary,
+  // A 0.02 mm simulation has millions of triangles: the report shows it only when it stays light.
+  const TriMesh<double>* shown = prepared_S.F.rows() <= 400000 ? &prepared_S : nullptr;
+  write_report(dir, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, {}, report_summary,
                &out.table);
 
   say(ctx, "simulated %s at %.3f mm in %.2f s: removed %.2f mm3; neighbour intersection %.4f mm3%s\n", dir.string().c_str(),

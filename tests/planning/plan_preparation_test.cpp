@@ -70,7 +70,10 @@ TEST(PlanPreparation, SyntheticMolarProtectionWhereTheShoulderIsNarrowerThanTheB
   const auto res = plan_preparation(mesh, in, opt);
   test::check_plan(res, mesh, in.finishing_line_S, 6.0, opt, "synthetic molar");
   ASSERT_TRUE(res.ok);
-  EXPECT_GT(res.toolpath.protection_points.size(), 0u);
+  // Along y the 1 mm bur does not fit on the 0.95 mm shoulder: the first layer is lowered onto the
+  // shoulder by drop-cutter and sits on the wall's foot there (raised), and the layers start from it,
+  // so they do not dip into the wall; any protection point left must be shallow and near ±y.
+  EXPECT_GT(res.diagnostics.first_layer_max_raise_mm, 0.0);
   for (const auto& p : res.toolpath.protection_points) {
     const auto& q = res.toolpath.points[p.index].p_T;
     // Along y the shoulder lacks 0.05 mm: the depth stays below that, and it happens near ±y only.

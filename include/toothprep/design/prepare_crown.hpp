@@ -453,9 +453,6 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
         rc = r_b;
         zc = z_occ(j, r_b);
       }
-#ifdef TOOTHPREP_DESIGN_DEBUG
-      std::fprintf(stderr, "j %d zm %g rm %g rb %g rc %g zc %g zocc(rb) %g zmax %g apex %g\n", j, zm[J], rm[J], r_b, rc, zc, z_occ(j, r_b), zmax, apex_z);
-#endif
       if (!(zc > z_b + 1e-3) || !std::isfinite(zc)) return "the occlusal surface is not above the margin at θ = " + std::to_string(th[J]) + " rad";
       Corner& k = cs[J];
       k.p1 = {r_b, z_b};
@@ -611,9 +608,6 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
                 ++raised;
               } else {
                 umn = std::min(umn, d);
-#ifdef TOOTHPREP_DESIGN_DEBUG
-                if (d < 1.7) std::fprintf(stderr, "low j %d i %d (wb %d ob %d) r %g z %g d %g cp-x %g %g %g raw %g\n", j, i, p.wall_begin, p.occ_begin, q.r, q.z, d, cp.point.x() - x.x(), cp.point.y() - x.y(), cp.point.z() - x.z(), raw);
-#endif
               }
             }
           }

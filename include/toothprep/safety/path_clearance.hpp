@@ -4,7 +4,7 @@
 /// and a collision flag, the clearance profile (minimum over parts per pose), runs of poses closer than
 /// the required clearance, and a summary.
 ///
-/// Speed (a whole path of 50k poses in well under 2 s on two cores, docs/perf-pose.md) comes from
+/// Speed (a whole path of 50k poses in well under 2 s on two cores, docs/performance.md) comes from
 /// skipping queries whose answer is already known, never from approximating a collision flag:
 /// - motion bounds: between poses A and B no point of a solid moves further than
 ///   δ = |Δt| + θ·r (θ the rotation angle, r the solid's reach from the tip), so d_B ≥ d_A − δ;
