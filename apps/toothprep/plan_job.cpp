@@ -19,11 +19,11 @@ namespace toothprep::cli {
 namespace {
 
 /// Without a measured registration the program is written for a nominal set-up (documented in
-/// docs/cli.md): the tooth 300 mm in front of the UR3e base along −y and 100 mm up, its outward
+/// docs/cli.md): the tooth 400 mm in front of the UR3e base along −y and 100 mm up, its outward
 /// direction pointing at the robot. Such a program is for the simulator, never a patient.
 Isometry3<double> nominal_X_BS(const Isometry3<double>& X_ST) {
   Isometry3<double> X_BT = Isometry3<double>::Identity();
-  X_BT.translation() << 0, -300, 100;
+  X_BT.translation() << 0, -400, 100;
   return X_BT * X_ST.inverse();
 }
 
@@ -132,7 +132,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   if (reach.ok() && !reach.poses.empty()) {
     robot::StandaloneProgramOptions so;
     so.X_FC = hp.X_FH();
-    so.header_comment = nominal ? "NOMINAL registration (tooth 300 mm in front of the base): for the simulator only" : "registration: " + *job.registration_path;
+    so.header_comment = nominal ? "NOMINAL registration (tooth 400 mm in front of the base): for the simulator only" : "registration: " + *job.registration_path;
     robot::write_script((job.out / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
   }
 

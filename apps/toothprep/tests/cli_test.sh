@@ -59,7 +59,7 @@ else
   fi
   colours=$(grep -o 'data-view-colours="[0-9]*"' "$work/dom.html" | grep -o '[0-9]*')
   if [ -z "$colours" ] || [ "$colours" -lt 20 ]; then echo "FAIL report: 3D view looks blank (${colours:-no} colours)"; fail=1; fi
-  if grep -q 'data-view-error' "$work/dom.html" || grep -qE 'Uncaught|CONSOLE.*[Ee]rror' "$work/chrome.log"; then
+  if grep -q 'data-view-error="' "$work/dom.html" || grep -qE 'Uncaught|CONSOLE.*[Ee]rror' "$work/chrome.log"; then
     echo "FAIL report: the page logged errors"; grep -E 'Uncaught|CONSOLE' "$work/chrome.log" | head; fail=1
   fi
   [ $fail -eq 0 ] && echo "ok   report ($colours colours in the 3D view)"
