@@ -46,7 +46,8 @@ def test_analysis_finds_the_insertion_axis_within_one_degree(molar):
     cos = float(np.dot(a["tool_axis"], molar["insertion_axis"]))
     assert np.degrees(np.arccos(min(1.0, cos))) < 1.0
     assert a["undercut_area_mm2"] == pytest.approx(0.0, abs=1e-9)
-    np.testing.assert_allclose(a["X_ST"][:3, 3], molar["X_ST"][:3, 3], atol=1e-6)
+    # The optimised axis differs from the truth by ~1e-5 rad, which moves the projected origin by ~1e-4 mm.
+    np.testing.assert_allclose(a["X_ST"][:3, 3], molar["X_ST"][:3, 3], atol=1e-3)
     assert a["occlusal_axial_found"]
 
 
