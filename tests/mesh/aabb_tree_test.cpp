@@ -264,3 +264,54 @@ TEST(AabbTree, VisitOrderedFindsHighestVertex) {
   EXPECT_DOUBLE_EQ(key, -5.0);
   ASSERT_GE(best_i, 0);
 }
+
+TEST(AabbTree, FloatNodeBoxesContainTheirTrianglesAndSiblingsShareACacheLine) {
+  // Node boxes are stored in float rounded outwards: every triangle below a node (coordinates chosen
+  // so float rounding is inexact, ~1e-8 relative) lies inside the node's box, exactly, in double.
+  // Internal nodes' children sit at (first, first + 1) with first even: one 64-byte line.
+  auto m = soup<double>(4000, 11u);
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) m.V.row(i) = (m.V.row(i).array() * 1.0000001 + 1e-9 * double(i)).matrix();
+  const AabbTree<double> tree(m);
+  const auto nodes = tree.nodes();
+  ASSERT_FALSE(nodes.empty());
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(nodes.data()) % 64, 0u);
+  std::vector<int> stack{0};
+  std::size_t seen = 0;
+  while (!stack.empty()) {
+    const int ni = stack.back();
+    stack.pop_back();
+    const auto& n = nodes[static_cast<std::size_t>(ni)];
+    auto below = [&](auto&& self, int k, auto&& fn) -> void {
+      const auto& c = nodes[static_cast<std::size_t>(k)];
+      if (c.leaf()) {
+        for (int i = c.first; i < c.first + c.count; ++i) fn(tree.triangle(static_cast<std::size_t>(i)));
+        return;
+      }
+      self(self, c.first, fn);
+      self(self, c.first + 1, fn);
+    };
+    below(below, ni, [&](const AabbTree<double>::Triangle& t) {
+      for (const Vec3<double>* p : {&t.a, &t.b, &t.c})
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_LE(double(n.lo[static_cast<std::size_t>(k)]), (*p)[k]);
+          ASSERT_GE(double(n.hi[static_cast<std::size_t>(k)]), (*p)[k]);
+        }
+    });
+    if (n.leaf()) {
+      seen += static_cast<std::size_t>(n.count);
+    } else {
+      ASSERT_EQ(n.first % 2, 0);
+      stack.push_back(n.first);
+      stack.push_back(n.first + 1);
+    }
+  }
+  EXPECT_EQ(seen, tree.num_faces());
+  // The whole-mesh box stays exact (double), not the float-rounded root box.
+  Vec3<double> lo = Vec3<double>::Constant(1e300), hi = -lo;
+  for (Eigen::Index i = 0; i < m.V.rows(); ++i) {
+    lo = lo.cwiseMin(Vec3<double>(m.V.row(i).transpose()));
+    hi = hi.cwiseMax(Vec3<double>(m.V.row(i).transpose()));
+  }
+  EXPECT_EQ(tree.bounds().min(), lo);
+  EXPECT_EQ(tree.bounds().max(), hi);
+}

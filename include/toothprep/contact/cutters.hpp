@@ -37,7 +37,10 @@ struct CutterPart {
   /// Profile radius at height h ∈ [h0, h1] (clamped inside the span).
   S radius(S h) const {
     h = std::clamp(h, h0, h1);
-    if (kind == CutterPartKind::frustum) return h1 > h0 ? r0 + (h - h0) * (r1 - r0) / (h1 - h0) : std::max(r0, r1);
+    if (kind == CutterPartKind::frustum) {
+      if (r1 == r0) return r0;  // a cylinder: the common case, no division
+      return h1 > h0 ? r0 + (h - h0) * (r1 - r0) / (h1 - h0) : std::max(r0, r1);
+    }
     const S dz = h - hc;
     return core + std::sqrt(std::max(S(0), tube * tube - dz * dz));
   }

@@ -60,7 +60,7 @@ inline S part_lowest_height(const CutterPart<S>& part, S rho) {
 
 template <class S>
 inline S drop_vertex_part(const CutterPart<S>& part, const Vec3<S>& q) {
-  return q.z() - part_lowest_height(part, std::hypot(q.x(), q.y()));
+  return q.z() - part_lowest_height(part, std::sqrt(q.x() * q.x() + q.y() * q.y()));
 }
 
 /// Edge a→b (local: relative to the drop axis in x, y; absolute z): maximum tip height, cc set.
@@ -129,12 +129,14 @@ inline S drop_edge_part(const CutterPart<S>& part, Vec3<S> a, Vec3<S> b, Vec3<S>
   return best;
 }
 
+/// Candidates with tip height z < floor (the best so far) are not offered and skip their inside test.
 template <class S, class Offer>
 inline void drop_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const Vec3<S>& b, const Vec3<S>& c,
-                            const Vec3<S>& n, const Tolerances<S>& tol, Offer&& offer_fn) {
+                            const Vec3<S>& n, const Tolerances<S>& tol, Offer&& offer_fn,
+                            S floor = -std::numeric_limits<S>::infinity()) {
   if (!(std::abs(n.z()) > tol.angle_rad)) return;
   const Vec3<S> m = n.z() > S(0) ? n : Vec3<S>(-n);
-  const S mxy = std::hypot(m.x(), m.y());
+  const S mxy = std::sqrt(m.x() * m.x() + m.y() * m.y());
   const Vec3<S> dir = mxy > S(0) ? Vec3<S>(-m.x() / mxy, -m.y() / mxy, 0) : Vec3<S>::Zero();
   const S ma = m.dot(a);
   auto try_point = [&](const Vec3<S>& p) -> std::pair<S, Vec3<S>> {
@@ -148,14 +150,14 @@ inline void drop_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const V
   for (int k = 0; k < nrim; ++k) {
     const S h = hk[static_cast<std::size_t>(k)];
     rim[static_cast<std::size_t>(k)] = try_point(Vec3<S>(0, 0, h) + part.radius(h) * dir);
-    if (inside(barycentric(rim[static_cast<std::size_t>(k)].second, a, b, c)))
+    if (rim[static_cast<std::size_t>(k)].first >= floor && inside_triangle(rim[static_cast<std::size_t>(k)].second, a, b, c))
       offer_fn(rim[static_cast<std::size_t>(k)].first, rim[static_cast<std::size_t>(k)].second);
   }
   if (part.kind == CutterPartKind::toroid) {
     const Vec3<S> lead = Vec3<S>(0, 0, part.hc) + part.core * dir - part.tube * m;
     if (lead.z() >= part.h0 && lead.z() <= part.h1) {
       const auto [z, q] = try_point(lead);
-      if (inside(barycentric(q, a, b, c))) offer_fn(z, q);
+      if (z >= floor && inside_triangle(q, a, b, c)) offer_fn(z, q);
     }
   } else if (nrim == 2 && mxy > S(0) && std::abs(rim[0].first - rim[1].first) <= tol.length_mm) {
     const S tau = clip_segment_to_triangle(rim[0].second, rim[1].second, a, b, c);
@@ -172,19 +174,23 @@ inline void drop_face(const C& cutter, const typename ContactMesh<typename C::Sc
                                  Vec3<S>(f.b.x() - xy.x(), f.b.y() - xy.y(), f.b.z()),
                                  Vec3<S>(f.c.x() - xy.x(), f.c.y() - xy.y(), f.c.z())};
   const S rmax = cutter.max_radius();
+  // Every contact with this face has tip height ≤ its top z (H ≥ 0): skip faces below the best (first:
+  // the tree is walked highest-first, so this is the cull that fires most).
+  if (best.valid() && -std::max({v[0].z(), v[1].z(), v[2].z()}) > best.key) return;
   for (int k = 0; k < 2; ++k)
     if ((v[0][k] > rmax && v[1][k] > rmax && v[2][k] > rmax) || (v[0][k] < -rmax && v[1][k] < -rmax && v[2][k] < -rmax)) return;
-  // Every contact with this face has tip height ≤ its top z (H ≥ 0): skip faces below the best.
-  if (best.valid() && -std::max({v[0].z(), v[1].z(), v[2].z()}) > best.key) return;
   const auto parts = cutter.parts();
   for (std::size_t pi = 0; pi < parts.size(); ++pi) {
     const CutterPart<S>& part = parts[pi];
     // A cylinder stacked on a lower part is never lower than it at any radius it reaches.
     if (pi > 0 && part.kind == CutterPartKind::frustum && part.r1 == part.r0) continue;
     if (f.n.squaredNorm() > S(0))
-      drop_facet_part(part, v[0], v[1], v[2], f.n, tol, [&](S z, const Vec3<S>& q) { offer(best, -z, ContactType::facet, f.id, q); });
+      drop_facet_part(part, v[0], v[1], v[2], f.n, tol, [&](S z, const Vec3<S>& q) { offer(best, -z, ContactType::facet, f.id, q); },
+                      best.valid() ? -best.key : -std::numeric_limits<S>::infinity());
     for (int k = 0; k < 3; ++k) {
-      if (f.own & (1u << k)) {
+      // The same top-z bound per edge: an edge lower than the best cannot beat it.
+      if ((f.own & (1u << k)) &&
+          !(best.valid() && -std::max(v[static_cast<std::size_t>(k)].z(), v[static_cast<std::size_t>((k + 1) % 3)].z()) > best.key)) {
         Vec3<S> q;
         const S z = drop_edge_part(part, v[static_cast<std::size_t>(k)], v[static_cast<std::size_t>((k + 1) % 3)], q);
         offer(best, -z, ContactType::edge, f.id, q);
@@ -271,18 +277,17 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
   const S reach = cutter.max_radius() + pad, reach2 = reach * reach;
   const S inf = std::numeric_limits<S>::infinity();
   auto bound = [&](const Node& n) -> S {
-    S d2 = 0;
-    for (int k = 0; k < 2; ++k) {
-      const S e = std::max({n.lo[static_cast<std::size_t>(k)] - xy[k], S(0), xy[k] - n.hi[static_cast<std::size_t>(k)]});
-      d2 += e * e;
-    }
-    return d2 > reach2 ? inf : -n.hi[2] - pad;
+    const S ex = std::max(S(0), std::max(n.lo[0] - xy.x(), xy.x() - n.hi[0]));
+    const S ey = std::max(S(0), std::max(n.lo[1] - xy.y(), xy.y() - n.hi[1]));
+    return ex * ex + ey * ey > reach2 ? inf : -n.hi[2] - pad;
   };
   detail::Candidate<S> best;
   const auto& faces = cmesh.faces();
   cmesh.tree().visit_ordered(bound, [&](int i) {
     detail::drop_face(cutter, faces[static_cast<std::size_t>(i)], xy, tol, best);
     return best.valid() ? best.key + pad : inf;
+  }, inf, [&](int first, int count) {
+    for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
   });
   return detail::make_drop_contact(best, xy);
 }

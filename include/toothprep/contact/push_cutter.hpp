@@ -105,7 +105,7 @@ inline S push_edge_part(const CutterPart<S>& part, Vec3<S> a, Vec3<S> b, Vec3<S>
   if (part.kind == CutterPartKind::frustum || part.core == S(0)) {
     S g0, g1, g2;
     if (part.kind == CutterPartKind::frustum) {
-      const S k = part.h1 > part.h0 ? (part.r1 - part.r0) / (part.h1 - part.h0) : S(0);
+      const S k = part.h1 > part.h0 && part.r1 != part.r0 ? (part.r1 - part.r0) / (part.h1 - part.h0) : S(0);
       const S R0 = part.r0 + k * (a.z() - part.h0), R1 = k * E.z();
       // |w| <= R: two linear constraints R - w >= 0 and R + w >= 0.
       for (const S sg : {S(1), S(-1)}) {
@@ -189,12 +189,14 @@ inline S push_edge_part(const CutterPart<S>& part, Vec3<S> a, Vec3<S> b, Vec3<S>
 }
 
 /// Facet (interior critical points) for triangle a, b, c (local) with unit normal n (local).
+/// Candidates with s > cutoff (the best so far) are not offered and skip their inside test.
 template <class S, class Offer>
 inline void push_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const Vec3<S>& b, const Vec3<S>& c,
-                            const Vec3<S>& n, const Tolerances<S>& tol, Offer&& offer_fn) {
+                            const Vec3<S>& n, const Tolerances<S>& tol, Offer&& offer_fn,
+                            S cutoff = std::numeric_limits<S>::infinity()) {
   if (!(std::abs(n.x()) > tol.angle_rad)) return;
   const S sg = n.x() > S(0) ? S(1) : S(-1);
-  const S nxy = std::hypot(n.x(), n.y());
+  const S nxy = std::sqrt(n.x() * n.x() + n.y() * n.y());
   const S cpl = n.dot(a);
   std::array<S, 2> sk{};
   std::array<Vec3<S>, 2> ck;
@@ -208,14 +210,14 @@ inline void push_facet_part(const CutterPart<S>& part, const Vec3<S>& a, const V
     sk[static_cast<std::size_t>(k)] = s;
     ck[static_cast<std::size_t>(k)] = q;
     ok[static_cast<std::size_t>(k)] = true;
-    if (inside(barycentric(q, a, b, c))) offer_fn(s, q);
+    if (s <= cutoff && inside_triangle(q, a, b, c)) offer_fn(s, q);
   }
   if (part.kind == CutterPartKind::toroid) {
     const Vec3<S> lead = Vec3<S>(0, 0, part.hc) + sg * (part.core * Vec3<S>(n.x() / nxy, n.y() / nxy, 0) + part.tube * n);
     if (lead.z() >= part.h0 && lead.z() <= part.h1) {
       const S s = (cpl - n.dot(lead)) / n.x();
       const Vec3<S> q = lead + Vec3<S>(s, 0, 0);
-      if (inside(barycentric(q, a, b, c))) offer_fn(s, q);
+      if (s <= cutoff && inside_triangle(q, a, b, c)) offer_fn(s, q);
     }
   } else if (ok[0] && ok[1] && std::abs(sk[0] - sk[1]) <= tol.length_mm) {
     // The facet contains a generator of the cone/cylinder: line contact; report its lowest point in the facet.
@@ -236,11 +238,19 @@ inline void push_face(const C& cutter, const typename ContactMesh<typename C::Sc
   if ((v[0].y() > rmax && v[1].y() > rmax && v[2].y() > rmax) || (v[0].y() < -rmax && v[1].y() < -rmax && v[2].y() < -rmax))
     return;
   if (v[0].x() < -rmax && v[1].x() < -rmax && v[2].x() < -rmax) return;
-  // Every point of the face is reached at s ≥ u_min − R: skip faces that cannot beat (or tie) the best.
+  // Every point of the face is reached at s ≥ u_min − sqrt(R² − w_near²): skip faces that cannot beat
+  // (or tie) the best; the same bound per edge skips most edge tests of the faces that remain.
+  const S margin = S(16) * std::numeric_limits<S>::epsilon() * (std::abs(v[0].x()) + rmax + std::abs(best.key));
+  auto beyond = [&](const Vec3<S>& p, const Vec3<S>& q) {
+    if (!best.valid()) return false;
+    const S wn = p.y() * q.y() <= S(0) ? S(0) : std::min(std::abs(p.y()), std::abs(q.y()));
+    return std::min(p.x(), q.x()) - std::sqrt(std::max(S(0), rmax * rmax - wn * wn)) - margin > best.key;
+  };
   if (best.valid()) {
     const S umin = std::min({v[0].x(), v[1].x(), v[2].x()});
-    const S margin = S(16) * std::numeric_limits<S>::epsilon() * (std::abs(umin) + rmax + std::abs(best.key));
-    if (umin - rmax - margin > best.key) return;
+    const S wlo = std::min({v[0].y(), v[1].y(), v[2].y()}), whi = std::max({v[0].y(), v[1].y(), v[2].y()});
+    const S wn = std::max({S(0), wlo, -whi});
+    if (umin - std::sqrt(std::max(S(0), rmax * rmax - wn * wn)) - margin > best.key) return;
   }
   const S zlo = std::min({v[0].z(), v[1].z(), v[2].z()}), zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
   const Vec3<S> n(f.n.x() * fr.d.x() + f.n.y() * fr.d.y(), f.n.x() * fr.e.x() + f.n.y() * fr.e.y(), f.n.z());
@@ -251,9 +261,10 @@ inline void push_face(const C& cutter, const typename ContactMesh<typename C::Sc
   for (const CutterPart<S>& part : cutter.parts()) {
     if (zhi < part.h0 || zlo > part.h1) continue;
     if (f.n.squaredNorm() > S(0))
-      push_facet_part(part, v[0], v[1], v[2], n, tol, [&](S s, const Vec3<S>& q) { off(s, ContactType::facet, q); });
+      push_facet_part(part, v[0], v[1], v[2], n, tol, [&](S s, const Vec3<S>& q) { off(s, ContactType::facet, q); },
+                      best.valid() ? best.key : std::numeric_limits<S>::infinity());
     for (int k = 0; k < 3; ++k) {
-      if (f.own & (1u << k)) {
+      if ((f.own & (1u << k)) && !beyond(v[static_cast<std::size_t>(k)], v[static_cast<std::size_t>((k + 1) % 3)])) {
         Vec3<S> q;
         const S s = push_edge_part(part, v[static_cast<std::size_t>(k)], v[static_cast<std::size_t>((k + 1) % 3)], q);
         off(s, ContactType::edge, q);
@@ -351,45 +362,36 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad;
   const S zlo = q.z0 - pad, zhi = q.z0 + cutter.flute_length() + pad;
-  const Vec2<S> D = fr.d;
   const S inf = std::numeric_limits<S>::infinity();
+  // Node bound in the query frame (u along the push, w across it): every point q of the box is first
+  // reached at s(q) = u_q − sqrt(R(h)² − w_q²) ≥ u_min − sqrt(R² − w_near²), R the largest radius. The
+  // box's u and w ranges are the sums of the per-axis extremes (a box's projection on a line), which
+  // is exact for the band |w| ≤ R and cheaper than projecting its four corners or a slab test.
+  const S rr = cutter.max_radius(), rr2 = rr * rr;
+  const S smin = -tol.length_mm, smax = fr.len + tol.length_mm;
+  const S u_p1 = q.p1.x() * fr.d.x() + q.p1.y() * fr.d.y(), w_p1 = q.p1.x() * fr.e.x() + q.p1.y() * fr.e.y();
   auto bound = [&](const Node& n) -> S {
     if (n.hi[2] < zlo || n.lo[2] > zhi) return inf;
-    S t0 = -tol.length_mm, t1 = fr.len + tol.length_mm;
-    for (int k = 0; k < 2; ++k) {
-      const S o = q.p1[k], dk = D[k], lo = n.lo[static_cast<std::size_t>(k)] - reach, hi = n.hi[static_cast<std::size_t>(k)] + reach;
-      if (dk == S(0)) {
-        if (o < lo || o > hi) return inf;
-        continue;
-      }
-      S a = (lo - o) / dk, b = (hi - o) / dk;
-      if (a > b) std::swap(a, b);
-      t0 = std::max(t0, a);
-      t1 = std::min(t1, b);
-      if (t0 > t1) return inf;
-    }
-    // Tighter: project the box's corners on (u, w); every point has |w| ≥ w_near, so
-    // s ≥ u_min − sqrt(R² − w_near²).
-    S umin = inf, wlo = inf, whi = -inf;
-    for (int cx = 0; cx < 2; ++cx)
-      for (int cy = 0; cy < 2; ++cy) {
-        const S x = (cx ? n.hi[0] : n.lo[0]) - q.p1.x(), y = (cy ? n.hi[1] : n.lo[1]) - q.p1.y();
-        const S u = x * fr.d.x() + y * fr.d.y(), w = x * fr.e.x() + y * fr.e.y();
-        umin = std::min(umin, u);
-        wlo = std::min(wlo, w);
-        whi = std::max(whi, w);
-      }
+    const S ux0 = n.lo[0] * fr.d.x(), ux1 = n.hi[0] * fr.d.x(), uy0 = n.lo[1] * fr.d.y(), uy1 = n.hi[1] * fr.d.y();
+    const S wx0 = n.lo[0] * fr.e.x(), wx1 = n.hi[0] * fr.e.x(), wy0 = n.lo[1] * fr.e.y(), wy1 = n.hi[1] * fr.e.y();
+    const S umin = std::min(ux0, ux1) + std::min(uy0, uy1) - u_p1, umax = std::max(ux0, ux1) + std::max(uy0, uy1) - u_p1;
+    const S wlo = std::min(wx0, wx1) + std::min(wy0, wy1) - w_p1, whi = std::max(wx0, wx1) + std::max(wy0, wy1) - w_p1;
     const S wn = std::max({S(0), wlo, -whi});
     if (wn > reach) return inf;
-    const S rr = cutter.max_radius();
-    const S tight = umin - std::sqrt(std::max(S(0), rr * rr - wn * wn));
-    return std::max(t0, tight) - pad;
+    // s(q) ≤ u_q: a box wholly behind the start holds no contact the push reports.
+    if (umax + pad < smin) return inf;
+    // Nodes across the path's centre line (wn = 0, the ones the walk descends) skip the square root.
+    const S half = wn > S(0) ? std::sqrt(std::max(S(0), rr2 - wn * wn)) : rr;
+    const S lb = std::max(smin, umin - half) - pad;
+    return lb > smax ? inf : lb;
   };
   detail::Candidate<S> best;
   const auto& faces = cmesh.faces();
   cmesh.tree().visit_ordered(bound, [&](int i) {
     detail::push_face(cutter, faces[static_cast<std::size_t>(i)], fr, tol, best);
     return best.valid() ? best.key + pad : inf;
+  }, inf, [&](int first, int count) {
+    for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
   });
   return detail::make_push_contact(best, fr);
 }

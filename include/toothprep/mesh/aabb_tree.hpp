@@ -22,6 +22,8 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <new>
+#include <span>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -131,18 +133,44 @@ class AabbTree {
   using Box = Eigen::AlignedBox<S, 3>;
 
   /// A node: box [lo, hi]. Leaf when count > 0: triangles [first, first + count) in leaf order.
-  /// Internal when count == 0: children i + 1 and `first`.
-  struct Node {
-    std::array<S, 3> lo, hi;
+  /// Internal when count == 0: children `first` and `first + 1`, stored side by side in one 64-byte
+  /// cache line (a query reads both children's boxes at every step: one miss instead of two).
+  ///
+  /// The box is stored in float, rounded outwards, whatever S is: a node is then 32 bytes, two per
+  /// cache line and never straddling one, and queries are bound by memory latency, not arithmetic
+  /// (a drop-cutter query on a 23k-triangle tooth spends most of its time waiting for node and face
+  /// loads). Outward rounding keeps every box a superset of its triangles, so traversals that prune
+  /// on boxes stay exact; only the triangles (kept in S) decide results.
+  struct alignas(32) Node {
+    std::array<float, 3> lo, hi;
     std::int32_t first = 0;
     std::int32_t count = 0;
     bool leaf() const { return count > 0; }
-    Box box() const { return Box(Vec3<S>(lo[0], lo[1], lo[2]), Vec3<S>(hi[0], hi[1], hi[2])); }
+    Box box() const { return Box(Vec3<S>(S(lo[0]), S(lo[1]), S(lo[2])), Vec3<S>(S(hi[0]), S(hi[1]), S(hi[2]))); }
   };
   /// A triangle in leaf order, with its original face id.
   struct Triangle {
     Vec3<S> a, b, c;
   };
+
+  struct StackEntry {
+    int first;
+    S second;
+  };
+
+  /// Default leaf hook of `visit_ordered`: nothing to prefetch.
+  struct NoPrefetch {
+    void operator()(int, int) const {}
+  };
+
+  /// A hint to the cache (no effect on results).
+  static void prefetch(const void* p) {
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(p);
+#else
+    (void)p;
+#endif
+  }
 
   AabbTree() = default;
 
@@ -166,10 +194,10 @@ class AabbTree {
   std::size_t num_faces() const { return tris_.size(); }
   bool empty() const { return tris_.empty(); }
   /// Box of the whole mesh (empty box for an empty mesh).
-  Box bounds() const { return nodes_.empty() ? Box() : nodes_[0].box(); }
+  Box bounds() const { return bounds_; }
 
   /// Flat node array (root at 0), for custom traversals.
-  const std::vector<Node>& nodes() const { return nodes_; }
+  std::span<const Node> nodes() const { return {nodes_.data(), nodes_.size()}; }
   /// Triangle at leaf position i and its original face id.
   const Triangle& triangle(std::size_t i) const { return tris_[i]; }
   int face_id(std::size_t i) const { return faces_[i]; }
@@ -188,7 +216,7 @@ class AabbTree {
     best.sq_distance = max_sq_distance;
     if (nodes_.empty()) return ClosestPoint<S>{};
     constexpr S slack = S(1) + S(16) * std::numeric_limits<S>::epsilon();
-    std::array<std::pair<int, S>, 96> stack;
+    StackEntry stack[96];  // uninitialised on purpose: std::pair would zero 1.5 KB per query
     int sp = 0;
     stack[sp++] = {0, box_sq_distance(nodes_[0], p)};
     while (sp > 0) {
@@ -207,7 +235,7 @@ class AabbTree {
         }
         continue;
       }
-      const int l = ni + 1, r = n.first;
+      const int l = n.first, r = n.first + 1;
       const S dl = box_sq_distance(nodes_[static_cast<std::size_t>(l)], p);
       const S dr = box_sq_distance(nodes_[static_cast<std::size_t>(r)], p);
       // Push the farther child first so the nearer one is popped first.
@@ -252,7 +280,7 @@ class AabbTree {
         }
         continue;
       }
-      const int l = static_cast<int>(&n - nodes_.data()) + 1, r = n.first;
+      const int l = n.first, r = n.first + 1;
       // Visit the child nearer the origin along the ray first.
       const int axis = split_axis_hint(n);
       if (dir[axis] >= S(0)) {
@@ -299,8 +327,8 @@ class AabbTree {
         for (int i = n.first; i < n.first + n.count; ++i) leaf_fn(i);
         continue;
       }
+      stack[sp++] = n.first + 1;
       stack[sp++] = n.first;
-      stack[sp++] = ni + 1;
     }
   }
 
@@ -308,14 +336,29 @@ class AabbTree {
   /// triangle below the node (+inf always prunes it, even while best is +inf); leaf_fn(int i) -> S examines leaf position i and returns
   /// the current best key (nodes whose bound exceeds it are skipped). Children are visited in order of
   /// increasing bound. Returns the final best key. Nodes with bound == best are still visited, so ties
-  /// can be broken by the caller.
-  template <class LowerBound, class LeafFn>
-  S visit_ordered(LowerBound&& lower_bound, LeafFn&& leaf_fn,
-                  S best = std::numeric_limits<S>::infinity()) const {
+  /// can be broken by the caller. leaf_prefetch(first, count), optional, is called when a leaf is
+  /// queued, so the caller can prefetch its own data for leaf positions [first, first + count).
+  ///
+  /// (A global priority queue instead of this ordered depth-first stack tests ~10 % fewer triangles
+  /// but was measured slower on contact queries: its heap operations cost more than they save.)
+  template <class LowerBound, class LeafFn, class LeafPrefetch = NoPrefetch>
+  S visit_ordered(LowerBound&& lower_bound, LeafFn&& leaf_fn, S best = std::numeric_limits<S>::infinity(),
+                  LeafPrefetch&& leaf_prefetch = {}) const {
     if (nodes_.empty()) return best;
     constexpr S inf = std::numeric_limits<S>::infinity();
-    std::array<std::pair<int, S>, 96> stack;
+    StackEntry stack[96];  // uninitialised on purpose: std::pair would zero 1.5 KB per query
     int sp = 0;
+    // A queued node is popped a few steps later: start loading what it will read now (its children,
+    // or the caller's per-triangle data of a leaf), so the walk does not stall on each cache miss.
+    auto queue = [&](int ni, S bd) {
+      const Node& n = nodes_[static_cast<std::size_t>(ni)];
+      if (n.leaf()) {
+        leaf_prefetch(n.first, n.count);
+      } else {
+        prefetch(&nodes_[static_cast<std::size_t>(n.first)]);  // both children: one line
+      }
+      stack[sp++] = {ni, bd};
+    };
     stack[sp++] = {0, lower_bound(nodes_[0])};
     while (sp > 0) {
       const auto [ni, bd] = stack[--sp];
@@ -325,30 +368,56 @@ class AabbTree {
         for (int i = n.first; i < n.first + n.count; ++i) best = leaf_fn(i);
         continue;
       }
-      const int l = ni + 1, r = n.first;
+      const int l = n.first, r = n.first + 1;
       const S bl = lower_bound(nodes_[static_cast<std::size_t>(l)]);
       const S br = lower_bound(nodes_[static_cast<std::size_t>(r)]);
       if (bl <= br) {
-        if (br <= best && br < inf) stack[sp++] = {r, br};
-        if (bl <= best && bl < inf) stack[sp++] = {l, bl};
+        if (br <= best && br < inf) queue(r, br);
+        if (bl <= best && bl < inf) queue(l, bl);
       } else {
-        if (bl <= best && bl < inf) stack[sp++] = {l, bl};
-        if (br <= best && br < inf) stack[sp++] = {r, br};
+        if (bl <= best && bl < inf) queue(l, bl);
+        if (br <= best && br < inf) queue(r, br);
       }
     }
     return best;
   }
 
+
   /// Depth of the tree (1 for a single leaf), for diagnostics.
   int depth() const { return nodes_.empty() ? 0 : depth_of(0); }
 
  private:
-  std::vector<Node> nodes_;
+  /// Allocates 64-byte aligned storage, so each sibling pair (even index 2k, 2k + 1) is one cache line.
+  template <class T>
+  struct LineAllocator {
+    using value_type = T;
+    LineAllocator() = default;
+    template <class U>
+    LineAllocator(const LineAllocator<U>&) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64))); }
+    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+    template <class U>
+    bool operator==(const LineAllocator<U>&) const { return true; }
+  };
+  std::vector<Node, LineAllocator<Node>> nodes_;
   std::vector<Triangle> tris_;
   std::vector<int> faces_;
   std::vector<std::int8_t> axis_;  // split axis per internal node (for ray ordering)
+  Box bounds_;                     // exact (S) box of all triangles; node boxes are float, rounded out
 
-  static bool overlaps(const std::array<S, 3>& lo, const std::array<S, 3>& hi, const Box& b) {
+  static float round_down(S x) {
+    float f = static_cast<float>(x);
+    if (static_cast<S>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    return f;
+  }
+  static float round_up(S x) {
+    float f = static_cast<float>(x);
+    if (static_cast<S>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
+  }
+
+  template <class T>
+  static bool overlaps(const std::array<T, 3>& lo, const std::array<T, 3>& hi, const Box& b) {
     for (int k = 0; k < 3; ++k)
       if (lo[k] > b.max()[k] || hi[k] < b.min()[k]) return false;
     return true;
@@ -363,9 +432,8 @@ class AabbTree {
     return d;
   }
 
-  template <std::size_t N>
-  static void push_if(std::array<std::pair<int, S>, N>& st, int& sp, int node, S d, S limit) {
-    if (d <= limit) st[static_cast<std::size_t>(sp++)] = {node, d};
+  static void push_if(StackEntry* st, int& sp, int node, S d, S limit) {
+    if (d <= limit) st[sp++] = {node, d};
   }
 
   int split_axis_hint(const Node& n) const { return axis_[static_cast<std::size_t>(&n - nodes_.data())]; }
@@ -393,7 +461,7 @@ class AabbTree {
   int depth_of(int ni) const {
     const Node& n = nodes_[static_cast<std::size_t>(ni)];
     if (n.leaf()) return 1;
-    return 1 + std::max(depth_of(ni + 1), depth_of(n.first));
+    return 1 + std::max(depth_of(n.first), depth_of(n.first + 1));
   }
 
   struct BuildItem {
@@ -417,10 +485,41 @@ class AabbTree {
     nodes_.reserve(2 * nf / static_cast<std::size_t>(leaf_size) + 2);
     axis_.reserve(nodes_.capacity());
     build_node(items, idx, 0, static_cast<int>(nf), leaf_size, 0);
+    pair_siblings();
     for (std::size_t i = 0; i < nf; ++i) {
       faces_[i] = idx[i];
       tris_[i] = input[static_cast<std::size_t>(idx[i])];
     }
+  }
+
+  /// build_node lays nodes out depth-first (left child at i + 1, right at `first`). Re-lay them so
+  /// siblings sit side by side at (2k, 2k + 1), pairs in depth-first order (subtrees stay close):
+  /// index 0 is the root, index 1 padding.
+  void pair_siblings() {
+    decltype(nodes_) out(nodes_.size() + 1);
+    std::vector<std::int8_t> axis(out.size(), 0);
+    int next = 2;
+    // Explicit stack of (old index, new index): the tree is at most ~60 deep.
+    std::vector<std::pair<int, int>> todo{{0, 0}};
+    while (!todo.empty()) {
+      const auto [o, w] = todo.back();
+      todo.pop_back();
+      Node n = nodes_[static_cast<std::size_t>(o)];
+      axis[static_cast<std::size_t>(w)] = axis_[static_cast<std::size_t>(o)];
+      if (!n.leaf()) {
+        const int l = o + 1, r = n.first, p = next;
+        next += 2;
+        n.first = p;
+        todo.push_back({r, p + 1});
+        todo.push_back({l, p});
+      }
+      out[static_cast<std::size_t>(w)] = n;
+    }
+    out.resize(static_cast<std::size_t>(std::max(next, 1)));
+    axis.resize(out.size());
+    if (out.size() > 1) out[1] = Node{out[0].lo, out[0].hi, 0, 0};  // padding, never visited
+    nodes_ = std::move(out);
+    axis_ = std::move(axis);
   }
 
   int build_node(const std::vector<BuildItem>& items, std::vector<int>& idx, int begin, int end, int leaf_size,
@@ -429,20 +528,25 @@ class AabbTree {
     nodes_.push_back(Node{});
     axis_.push_back(0);
     Node n;
-    std::array<S, 3> clo, chi;
+    std::array<S, 3> clo, chi, blo, bhi;
     for (int k = 0; k < 3; ++k) {
-      n.lo[k] = clo[k] = std::numeric_limits<S>::infinity();
-      n.hi[k] = chi[k] = -std::numeric_limits<S>::infinity();
+      blo[k] = clo[k] = std::numeric_limits<S>::infinity();
+      bhi[k] = chi[k] = -std::numeric_limits<S>::infinity();
     }
     for (int i = begin; i < end; ++i) {
       const BuildItem& it = items[static_cast<std::size_t>(idx[static_cast<std::size_t>(i)])];
       for (int k = 0; k < 3; ++k) {
-        n.lo[k] = std::min(n.lo[k], it.lo[k]);
-        n.hi[k] = std::max(n.hi[k], it.hi[k]);
+        blo[k] = std::min(blo[k], it.lo[k]);
+        bhi[k] = std::max(bhi[k], it.hi[k]);
         clo[k] = std::min(clo[k], it.c[k]);
         chi[k] = std::max(chi[k], it.c[k]);
       }
     }
+    for (int k = 0; k < 3; ++k) {
+      n.lo[k] = round_down(blo[k]);
+      n.hi[k] = round_up(bhi[k]);
+    }
+    if (ni == 0) bounds_ = Box(Vec3<S>(blo[0], blo[1], blo[2]), Vec3<S>(bhi[0], bhi[1], bhi[2]));
     const int count = end - begin;
     // Stack arrays in queries hold 96 entries; depth is capped well below by falling back to leaves.
     if (count <= leaf_size || depth >= 60) {

@@ -97,6 +97,19 @@ inline bool inside(const Vec3<S>& bary) {
   return bary[0] >= S(0) && bary[1] >= S(0) && bary[2] >= S(0);
 }
 
+/// Whether p (in the triangle's plane) lies in triangle abc, boundary included: the signs of the
+/// barycentric numerators, without the two divisions of `barycentric` (this is the hot test of every
+/// facet contact). Degenerate triangles contain nothing.
+template <class S>
+inline bool inside_triangle(const Vec3<S>& p, const Vec3<S>& a, const Vec3<S>& b, const Vec3<S>& c) {
+  const Vec3<S> v0 = b - a, v1 = c - a, v2 = p - a;
+  const S d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+  const S den = d00 * d11 - d01 * d01;
+  if (!(den > S(0))) return false;
+  const S v = d11 * d20 - d01 * d21, w = d00 * d21 - d01 * d20;
+  return v >= S(0) && w >= S(0) && v + w <= den;
+}
+
 /// Clips the segment p0→p1 (in the triangle's plane) to the triangle; returns the smallest parameter
 /// τ ∈ [0, 1] inside, or -1 when the segment misses it.
 template <class S>
