@@ -214,6 +214,22 @@ inline std::optional<Contact<S>> make_drop_contact(const Candidate<S>& best, con
 
 }  // namespace detail
 
+namespace detail {
+/// The one-feature kernels below share this: each cutter part's candidate tip heights through
+/// `per_part(part, o, offer)` (o = (x, y, 0) of the drop; offer(z, type, cc_local)), the highest kept.
+template <Cutter C, class PerPart>
+std::optional<Contact<typename C::Scalar>> drop_one_feature(const C& cutter, const Vec2<typename C::Scalar>& xy, PerPart&& per_part) {
+  using S = typename C::Scalar;
+  const Vec3<S> o(xy.x(), xy.y(), 0);
+  Candidate<S> best;
+  const auto offer_height = [&](S z, ContactType type, const Vec3<S>& cc) { offer(best, -z, type, 0, cc); };
+  for (const auto& part : cutter.parts()) per_part(part, o, offer_height);
+  auto r = make_drop_contact(best, xy);
+  if (r) r->face = -1;
+  return r;
+}
+}  // namespace detail
+
 /// Facet contact of one triangle (tool frame, unit normal n) with the cutter dropped at xy.
 template <Cutter C>
 std::optional<Contact<typename C::Scalar>> drop_facet(const C& cutter, const Vec3<typename C::Scalar>& a, const Vec3<typename C::Scalar>& b,
@@ -221,14 +237,10 @@ std::optional<Contact<typename C::Scalar>> drop_facet(const C& cutter, const Vec
                                                       const Vec2<typename C::Scalar>& xy,
                                                       const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
-  const Vec3<S> o(xy.x(), xy.y(), 0);
-  detail::Candidate<S> best;
-  for (const auto& part : cutter.parts())
+  return detail::drop_one_feature(cutter, xy, [&](const CutterPart<S>& part, const Vec3<S>& o, auto&& offer) {
     detail::drop_facet_part(part, Vec3<S>(a - o), Vec3<S>(b - o), Vec3<S>(c - o), n, tol,
-                            [&](S z, const Vec3<S>& q) { detail::offer(best, -z, ContactType::facet, 0, q); });
-  auto r = detail::make_drop_contact(best, xy);
-  if (r) r->face = -1;
-  return r;
+                            [&](S z, const Vec3<S>& q) { offer(z, ContactType::facet, q); });
+  });
 }
 
 /// Edge contact of segment a–b (tool frame) with the cutter dropped at xy.
@@ -236,28 +248,21 @@ template <Cutter C>
 std::optional<Contact<typename C::Scalar>> drop_edge(const C& cutter, const Vec3<typename C::Scalar>& a, const Vec3<typename C::Scalar>& b,
                                                      const Vec2<typename C::Scalar>& xy) {
   using S = typename C::Scalar;
-  const Vec3<S> o(xy.x(), xy.y(), 0);
-  detail::Candidate<S> best;
-  for (const auto& part : cutter.parts()) {
+  return detail::drop_one_feature(cutter, xy, [&](const CutterPart<S>& part, const Vec3<S>& o, auto&& offer) {
     Vec3<S> q;
     const S z = detail::drop_edge_part(part, Vec3<S>(a - o), Vec3<S>(b - o), q);
-    detail::offer(best, -z, ContactType::edge, 0, q);
-  }
-  auto r = detail::make_drop_contact(best, xy);
-  if (r) r->face = -1;
-  return r;
+    offer(z, ContactType::edge, q);
+  });
 }
 
 /// Vertex contact of point p (tool frame) with the cutter dropped at xy.
 template <Cutter C>
 std::optional<Contact<typename C::Scalar>> drop_vertex(const C& cutter, const Vec3<typename C::Scalar>& p, const Vec2<typename C::Scalar>& xy) {
   using S = typename C::Scalar;
-  const Vec3<S> q(p.x() - xy.x(), p.y() - xy.y(), p.z());
-  detail::Candidate<S> best;
-  for (const auto& part : cutter.parts()) detail::offer(best, -detail::drop_vertex_part(part, q), ContactType::vertex, 0, q);
-  auto r = detail::make_drop_contact(best, xy);
-  if (r) r->face = -1;
-  return r;
+  return detail::drop_one_feature(cutter, xy, [&](const CutterPart<S>& part, const Vec3<S>& o, auto&& offer) {
+    const Vec3<S> q(p.x() - o.x(), p.y() - o.y(), p.z());
+    offer(detail::drop_vertex_part(part, q), ContactType::vertex, q);
+  });
 }
 
 /// Highest contact of `cutter` dropped along −z at (x, y) onto `cmesh`, best-first through the tree
@@ -281,14 +286,7 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
     const S ey = std::max(S(0), std::max(n.lo[1] - xy.y(), xy.y() - n.hi[1]));
     return ex * ex + ey * ey > reach2 ? inf : -n.hi[2] - pad;
   };
-  detail::Candidate<S> best;
-  const auto& faces = cmesh.faces();
-  cmesh.tree().visit_ordered(bound, [&](int i) {
-    detail::drop_face(cutter, faces[static_cast<std::size_t>(i)], xy, tol, best);
-    return best.valid() ? best.key + pad : inf;
-  }, inf, [&](int first, int count) {
-    for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
-  });
+  const auto best = detail::walk_faces(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); });
   return detail::make_drop_contact(best, xy);
 }
 

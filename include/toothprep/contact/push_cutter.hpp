@@ -289,6 +289,26 @@ inline std::optional<Contact<S>> make_push_contact(const Candidate<S>& best, con
 
 }  // namespace detail
 
+namespace detail {
+/// The one-feature kernels below share this: the push frame, each cutter part's candidates through
+/// `per_part(part, fr, offer)` (offer(s, type, cc_local) keeps s within the path), the earliest kept.
+template <Cutter C, class PerPart>
+std::optional<Contact<typename C::Scalar>> push_one_feature(const C& cutter, const PushQuery<typename C::Scalar>& q,
+                                                            const Tolerances<typename C::Scalar>& tol, PerPart&& per_part) {
+  using S = typename C::Scalar;
+  const PushFrame<S> fr(q);
+  if (!(fr.len > S(0))) return std::nullopt;
+  Candidate<S> best;
+  const auto offer_in_path = [&](S s, ContactType type, const Vec3<S>& cc) {
+    if (s >= -tol.length_mm && s <= fr.len + tol.length_mm) offer(best, s, type, 0, cc);
+  };
+  for (const auto& part : cutter.parts()) per_part(part, fr, offer_in_path);
+  auto r = make_push_contact(best, fr);
+  if (r) r->face = -1;
+  return r;
+}
+}  // namespace detail
+
 /// Facet contact of one triangle (vertices a, b, c and unit normal n in the tool frame) with the
 /// cutter pushed along `q`, or std::nullopt. `face` of the result is -1.
 template <Cutter C>
@@ -297,17 +317,11 @@ std::optional<Contact<typename C::Scalar>> push_facet(const C& cutter, const Vec
                                                       const Vec3<typename C::Scalar>& n, const PushQuery<typename C::Scalar>& q,
                                                       const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
-  const detail::PushFrame<S> fr(q);
-  if (!(fr.len > S(0))) return std::nullopt;
-  detail::Candidate<S> best;
-  const Vec3<S> nl(n.x() * fr.d.x() + n.y() * fr.d.y(), n.x() * fr.e.x() + n.y() * fr.e.y(), n.z());
-  for (const auto& part : cutter.parts())
-    detail::push_facet_part(part, fr.local(a), fr.local(b), fr.local(c), nl, tol, [&](S s, const Vec3<S>& cc) {
-      if (s >= -tol.length_mm && s <= fr.len + tol.length_mm) detail::offer(best, s, ContactType::facet, 0, cc);
-    });
-  auto r = detail::make_push_contact(best, fr);
-  if (r) r->face = -1;
-  return r;
+  return detail::push_one_feature(cutter, q, tol, [&](const CutterPart<S>& part, const detail::PushFrame<S>& fr, auto&& offer) {
+    const Vec3<S> nl(n.x() * fr.d.x() + n.y() * fr.d.y(), n.x() * fr.e.x() + n.y() * fr.e.y(), n.z());
+    detail::push_facet_part(part, fr.local(a), fr.local(b), fr.local(c), nl, tol,
+                            [&](S s, const Vec3<S>& cc) { offer(s, ContactType::facet, cc); });
+  });
 }
 
 /// Edge contact of segment a–b (tool frame) with the pushed cutter, or std::nullopt.
@@ -316,17 +330,11 @@ std::optional<Contact<typename C::Scalar>> push_edge(const C& cutter, const Vec3
                                                      const Vec3<typename C::Scalar>& b, const PushQuery<typename C::Scalar>& q,
                                                      const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
-  const detail::PushFrame<S> fr(q);
-  if (!(fr.len > S(0))) return std::nullopt;
-  detail::Candidate<S> best;
-  for (const auto& part : cutter.parts()) {
+  return detail::push_one_feature(cutter, q, tol, [&](const CutterPart<S>& part, const detail::PushFrame<S>& fr, auto&& offer) {
     Vec3<S> cc;
     const S s = detail::push_edge_part(part, fr.local(a), fr.local(b), cc);
-    if (s >= -tol.length_mm && s <= fr.len + tol.length_mm) detail::offer(best, s, ContactType::edge, 0, cc);
-  }
-  auto r = detail::make_push_contact(best, fr);
-  if (r) r->face = -1;
-  return r;
+    offer(s, ContactType::edge, cc);
+  });
 }
 
 /// Vertex contact of point p (tool frame) with the pushed cutter, or std::nullopt.
@@ -335,17 +343,30 @@ std::optional<Contact<typename C::Scalar>> push_vertex(const C& cutter, const Ve
                                                        const PushQuery<typename C::Scalar>& q,
                                                        const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
-  const detail::PushFrame<S> fr(q);
-  if (!(fr.len > S(0))) return std::nullopt;
-  detail::Candidate<S> best;
-  for (const auto& part : cutter.parts()) {
-    const S s = detail::push_vertex_part(part, fr.local(p));
-    if (s >= -tol.length_mm && s <= fr.len + tol.length_mm) detail::offer(best, s, ContactType::vertex, 0, fr.local(p));
-  }
-  auto r = detail::make_push_contact(best, fr);
-  if (r) r->face = -1;
-  return r;
+  return detail::push_one_feature(cutter, q, tol, [&](const CutterPart<S>& part, const detail::PushFrame<S>& fr, auto&& offer) {
+    offer(detail::push_vertex_part(part, fr.local(p)), ContactType::vertex, fr.local(p));
+  });
 }
+
+namespace detail {
+/// Best-first walk of the contact mesh's tree shared by push- and drop-cutter: `bound(node)` is a lower
+/// bound of any key below the node, `test(face, best)` offers a face's contacts; nodes whose bound
+/// exceeds best + pad are pruned. Queued leaves' faces are prefetched.
+template <class S, class Bound, class Test>
+Candidate<S> walk_faces(const ContactMesh<S>& cmesh, Bound&& bound, S pad, Test&& test) {
+  constexpr S inf = std::numeric_limits<S>::infinity();
+  Candidate<S> best;
+  const auto& faces = cmesh.faces();
+  cmesh.tree().visit_ordered(bound, [&](int i) {
+    test(faces[static_cast<std::size_t>(i)], best);
+    return best.valid() ? best.key + pad : inf;
+  }, inf, [&](int first, int count) {
+    for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
+  });
+  return best;
+}
+
+}  // namespace detail
 
 /// Earliest contact of `cutter` pushed along `q` against `cmesh`, visiting candidate faces through
 /// the AABB tree best-first (by the path distance at which the swept footprint reaches a node's box).
@@ -385,14 +406,7 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
     const S lb = std::max(smin, umin - half) - pad;
     return lb > smax ? inf : lb;
   };
-  detail::Candidate<S> best;
-  const auto& faces = cmesh.faces();
-  cmesh.tree().visit_ordered(bound, [&](int i) {
-    detail::push_face(cutter, faces[static_cast<std::size_t>(i)], fr, tol, best);
-    return best.valid() ? best.key + pad : inf;
-  }, inf, [&](int first, int count) {
-    for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
-  });
+  const auto best = detail::walk_faces(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::push_face(cutter, f, fr, tol, b); });
   return detail::make_push_contact(best, fr);
 }
 
