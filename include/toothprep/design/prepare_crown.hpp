@@ -10,8 +10,11 @@
 ///
 /// Construction (cylindrical coordinates (θ, z) about the insertion axis):
 /// 1. cervical end z_c(θ): the lowest height at which a horizontal ray from the axis leaves the tooth;
-///    margin z_m(θ) = z_c(θ) + `margin_height_mm` (follows the scallop), or the height of a given
-///    margin polyline at θ; the finishing-line point is the ray hit on the unprepared surface at z_m;
+///    margin z_m(θ) = z_c(θ) + `margin_height_mm` (follows the scallop, its slope along the margin
+///    limited to `max_margin_slope_deg`), or the height of a given margin polyline at θ; with
+///    `neighbours_S`, lowered locally until the finishing line's footprint along the axis clears the
+///    neighbours' footprint by `neighbour_clearance_mm` (the planner keeps the bur inside that
+///    footprint); the finishing-line point is the ray hit on the unprepared surface at z_m;
 /// 2. axial wall: a straight line in each half-plane θ, leaning inward by half the convergence angle,
 ///    starting from the inner shoulder edge r_b(θ) = min(r_m − shoulder, min_z (r_outer(θ, z) − req(z)
 ///    + (z − z_m) tan α)); req(z) ramps from the shoulder width at the margin to the axial reduction
@@ -25,11 +28,15 @@
 /// Every radius profile is non-increasing with height, so the design has no undercut along the axis.
 ///
 /// Degenerate cases: a tooth the axis does not pass through (rays from the axis miss), an occlusal
-/// surface lower than the margin, or a stump thinner than the remaining-structure minimum are reported
-/// (`ok = false` with a reason, or warnings); only bad parameters throw `InputError`.
+/// surface lower than the margin, a stump thinner than the remaining-structure minimum or a footprint
+/// that cannot clear a neighbour are reported (`ok = false` with a reason, or warnings). Bad input
+/// throws `InputError`: bad parameters, and an unprepared mesh that is not one finite, manifold crown
+/// closed or open at the cervical end only (< 4 faces, NaN/∞ vertices, bad indices, several
+/// components, non-manifold edges, a flat bounding box, a hole in the upper half).
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -45,6 +52,7 @@
 #include "toothprep/mesh/aabb_tree.hpp"
 #include "toothprep/mesh/face_geometry.hpp"
 #include "toothprep/mesh/mesh_traits.hpp"
+#include "toothprep/mesh/topology.hpp"
 #include "toothprep/mesh/tri_mesh.hpp"
 
 namespace toothprep {
@@ -67,6 +75,17 @@ struct CrownDesignOptions {
   /// Lowest axial wall kept above the margin (where a high scallop meets a low marginal ridge, the
   /// occlusal surface is raised to keep it, at the cost of occlusal reduction, which is reported).
   S min_wall_height_mm = S(0.5);
+  /// Steepest rise of the automatic margin along its own length (Δz per mm of shoulder arc, as an
+  /// angle): a cervical scallop steeper than this is smoothed (lowered on its peaks, raised on its
+  /// flanks, never below the cervical end), so the shoulder's slope along the margin stays below it.
+  /// 90: follow the scallop as detected. Ignored for a given `margin_S`.
+  S max_margin_slope_deg = S(30);
+  /// Neighbouring crowns (closed meshes, scan frame). When given, the automatic margin is lowered
+  /// locally (toward the cervical end) until the finishing line's footprint along the insertion axis
+  /// keeps `neighbour_clearance_mm` from the neighbours' footprint: the planner keeps the bur inside
+  /// that footprint, so the plan then cannot touch them. Reported either way.
+  std::vector<TriMesh<S>> neighbours_S = {};
+  S neighbour_clearance_mm = S(0.02);
   S line_angle_radius_mm = S(0.5);   ///< fillet radius of the occluso-axial line angle (0: sharp)
   S min_remaining_mm = S(0.5);       ///< warn where the stump is thinner than this about the axis
   int angular_samples = 180;         ///< number of half-planes θ (≥ 16)
@@ -93,6 +112,13 @@ struct CrownDesignReport {
   S undercut_area_mm2 = 0;                   ///< faces facing away from the insertion direction
   S min_stump_radius_mm = 0;                 ///< smallest distance of the axial wall and line angle from the axis
   S occlusal_clearance_mm = 0;               ///< lowest occlusal height above the highest margin point
+  /// Margin height above the cervical end (automatic margin; 0 for a given one): min/max over θ.
+  S min_margin_height_mm = 0, max_margin_height_mm = 0;
+  S max_margin_lowering_mm = 0;              ///< largest local lowering for neighbour clearance
+  /// Smallest distance, across the insertion axis, between the finishing line's footprint and the
+  /// footprint of the neighbours above the lowest margin point (negative: they overlap it; +inf when
+  /// no neighbours were given).
+  S min_neighbour_clearance_mm = std::numeric_limits<S>::infinity();
   int outside_vertices = 0;                  ///< prepared vertices (off the finishing line) outside the tooth
   std::vector<Vec3<S>> thin_points_S;        ///< prepared points thinner than `min_remaining_mm`
   std::vector<std::string> warnings;
@@ -115,7 +141,8 @@ struct CrownDesign {
 /// The long axis of a crown from its shape: the principal direction of the surface's second moment
 /// with the smallest spread for posterior teeth (crowns wider than tall) and the largest for anterior
 /// teeth, oriented away from a flat cervical cap when there is one (the end whose faces lie flat across
-/// the axis over ≥ 1.5× the area of the other's), else toward the wider (occlusal/incisal) end. With a
+/// the axis — within 18°, posterior, or 37°, anterior — over ≥ 1.5× the area of the other's), else
+/// toward the wider (occlusal/incisal) end. With a
 /// cap the axis is then refined to the cap's mean normal (a crown is cut across its long axis). Returns a unit vector in the mesh frame.
 /// Degenerate (empty or flat) meshes throw InputError.
 template <TriangleMesh M, class S = mesh_scalar_t<M>>
@@ -152,11 +179,14 @@ Vec3<S> estimate_long_axis(const M& mesh, ToothKind kind) {
   }
   // A flat end (the cervical cap of a crown cut from a scan) decides first: the end whose faces are
   // flat across the axis over a clearly larger area is cervical.
+  // "Flat" is within 18° of the axis for posterior crowns (their occlusal table is flat-ish too),
+  // within 37° for anterior ones, whose largest-spread direction leans more from the cap normal.
+  const double flat_cos = is_posterior(kind) ? 0.95 : 0.8;
   double flat_up = 0, flat_down = 0;
   for (Eigen::Index f = 0; f < nf; ++f) {
     const double nz = static_cast<double>(g.N.row(f).template cast<double>().dot(z.transpose()));
-    if (nz > 0.95) flat_up += static_cast<double>(g.A(f));
-    if (nz < -0.95) flat_down += static_cast<double>(g.A(f));
+    if (nz > flat_cos) flat_up += static_cast<double>(g.A(f));
+    if (nz < -flat_cos) flat_down += static_cast<double>(g.A(f));
   }
   if (flat_up > 1.5 * flat_down) z = -z;
   else if (flat_down > 1.5 * flat_up) {
@@ -213,10 +243,65 @@ inline double periodic(const std::vector<double>& v, double theta) {
   return (1 - f) * v[static_cast<std::size_t>(i)] + f * v[static_cast<std::size_t>((i + 1) % n)];
 }
 
+/// A 2D segment of a neighbour's footprint (design frame XY).
+struct Seg2 {
+  Eigen::Vector2d a, b;
+};
+
+inline double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d e = b - a;
+  const double l2 = e.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(e) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * e - p).norm();
+}
+
+inline double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return 0.0;  // proper crossing
+  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d), point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
+}
+
+/// Clearance of each edge (θ_j → θ_j+1) of the star-shaped footprint polygon (radius r_j at θ_j)
+/// from the neighbour segments: the smallest distance to any of them, negative (minus the depth)
+/// where a segment end lies inside the polygon. Edges further than 2 mm from everything report 2.
+inline std::vector<double> footprint_edge_clearance(const std::vector<double>& r, const std::vector<double>& th, const std::vector<Seg2>& segs) {
+  const std::size_t n = r.size();
+  std::vector<Eigen::Vector2d> P(n);
+  for (std::size_t j = 0; j < n; ++j) P[j] = r[j] * Eigen::Vector2d(std::cos(th[j]), std::sin(th[j]));
+  std::vector<double> c(n, 2.0);
+  const auto inside = [&](const Eigen::Vector2d& p) {
+    bool in = false;
+    for (std::size_t i = 0, k = n - 1; i < n; k = i++)
+      if ((P[i].y() > p.y()) != (P[k].y() > p.y()) && p.x() < (P[k].x() - P[i].x()) * (p.y() - P[i].y()) / (P[k].y() - P[i].y()) + P[i].x()) in = !in;
+    return in;
+  };
+  for (std::size_t j = 0; j < n; ++j) {
+    const Eigen::Vector2d &a = P[j], &b = P[(j + 1) % n];
+    const Eigen::Vector2d lo = a.cwiseMin(b).array() - 2.0, hi = a.cwiseMax(b).array() + 2.0;
+    for (const Seg2& g : segs) {
+      if (std::max(g.a.x(), g.b.x()) < lo.x() || std::min(g.a.x(), g.b.x()) > hi.x() || std::max(g.a.y(), g.b.y()) < lo.y() || std::min(g.a.y(), g.b.y()) > hi.y()) continue;
+      c[j] = std::min(c[j], segment_distance(a, b, g.a, g.b));
+    }
+  }
+  for (const Seg2& g : segs)
+    for (const Eigen::Vector2d* p : {&g.a, &g.b}) {
+      if (!inside(*p)) continue;
+      std::size_t best = 0;
+      double bd = 1e300;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double d = point_segment_distance(*p, P[j], P[(j + 1) % n]);
+        if (d < bd) { bd = d; best = j; }
+      }
+      c[best] = std::min(c[best], -bd);
+    }
+  return c;
+}
+
 }  // namespace design::detail
 
 /// Designs a full-crown preparation on `unprepared_S` (closed, or open at the cervical end; scan frame).
-/// Throws InputError for bad options or an empty mesh; geometric failures come back with ok = false.
+/// Throws InputError for bad options or a bad mesh (see the file comment); geometric failures come back with ok = false.
 template <TriangleMesh M, class S = mesh_scalar_t<M>>
 CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesignOptions<S>& opt = {}) {
   using design::detail::P2;
@@ -234,6 +319,22 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
   if (!(opt.profile_step_mm > 0) || !(opt.grid_step_mm > 0)) fail_input("profile_step_mm and grid_step_mm must be positive");
   if (!(opt.safety_mm >= 0) || !(opt.min_remaining_mm >= 0)) fail_input("safety_mm and min_remaining_mm must be >= 0");
   if (opt.margin_S && opt.margin_S->rows() < 3) fail_input("the margin polyline needs at least 3 points");
+  if (opt.margin_S && !opt.margin_S->allFinite()) fail_input("the margin polyline has a non-finite point");
+  if (!(opt.max_margin_slope_deg > 0 && opt.max_margin_slope_deg <= 90)) fail_input("max_margin_slope_deg must be in (0, 90]");
+  if (!(opt.neighbour_clearance_mm >= 0)) fail_input("neighbour_clearance_mm must be >= 0");
+  // The mesh itself: finite vertices, valid indices, one manifold crown with area.
+  if (num_faces(unprepared_S) < 4) fail_input("the unprepared mesh has " + std::to_string(num_faces(unprepared_S)) + " faces; a crown needs a closed or cervically open surface (at least 4 faces)");
+  for (std::size_t i = 0; i < num_vertices(unprepared_S); ++i)
+    if (!vertex(unprepared_S, i).allFinite()) fail_input("vertex " + std::to_string(i) + " of the unprepared mesh is not finite (NaN or infinite)");
+  for (std::size_t f = 0; f < num_faces(unprepared_S); ++f)
+    for (int v : face(unprepared_S, f))
+      if (v < 0 || static_cast<std::size_t>(v) >= num_vertices(unprepared_S)) fail_input("face " + std::to_string(f) + " of the unprepared mesh has an invalid vertex index");
+  for (const auto& n : opt.neighbours_S)
+    if (!n.V.allFinite() || n.F.rows() == 0) fail_input("a neighbour mesh is empty or not finite");
+  const Topology topo_in = build_topology(unprepared_S);
+  if (topo_in.num_components != 1) fail_input("the unprepared mesh has " + std::to_string(topo_in.num_components) + " connected components; pass one crown");
+  if (!topo_in.non_manifold_edges.empty()) fail_input("the unprepared mesh has " + std::to_string(topo_in.non_manifold_edges.size()) + " non-manifold edges");
+  if (!topo_in.open_boundary_edges.empty()) fail_input("the unprepared mesh has a boundary that does not close into loops");
 
   CrownDesign<S> out;
   auto& rep = out.report;
@@ -282,6 +383,16 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
   X_SD.translation() = centroid + zmin * z_ax;
   out.X_SD = X_SD.cast<S>();
   out.insertion_axis_S = z_ax.cast<S>();
+  {
+    Eigen::Vector3d lo = U.V.colwise().minCoeff().transpose(), hi = U.V.colwise().maxCoeff().transpose();
+    const double diag = (hi - lo).norm();
+    if (!(diag > 0) || (hi - lo).minCoeff() < 1e-6 * diag) fail_input("the unprepared mesh is flat or degenerate (bounding box " + std::to_string((hi - lo).x()) + " × " + std::to_string((hi - lo).y()) + " × " + std::to_string((hi - lo).z()) + " mm)");
+  }
+  // Open at the cervical end only: every boundary loop must lie in the cervical half of the crown.
+  for (const auto& loop : topo_in.boundary_loops)
+    for (int v : loop)
+      if (U.V(v, 2) > 0.5 * zmax)
+        fail_input("the unprepared mesh has a hole away from the cervical end (a boundary vertex " + std::to_string(U.V(v, 2)) + " mm above the cervical end of a " + std::to_string(zmax) + " mm crown); pass a closed crown or one open at the cervical end only");
   const AabbTree<double> tree(U);
   const FaceGeometry<double> ug = face_geometry(U);
 
@@ -312,7 +423,7 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
   };
 
   // ---- 1. Margin heights and the finishing line.
-  std::vector<double> zm(static_cast<std::size_t>(nt)), rm(static_cast<std::size_t>(nt));
+  std::vector<double> zm(static_cast<std::size_t>(nt)), rm(static_cast<std::size_t>(nt)), zc(static_cast<std::size_t>(nt), 0.0);
   if (opt.margin_S) {
     // Height of the given polyline as a function of θ (linear between its vertices, sorted by θ).
     std::vector<std::pair<double, double>> tz;
@@ -344,13 +455,113 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
         const double mid = (lo + hi) / 2;
         (side(j, mid) ? hi : lo) = mid;
       }
+      zc[std::size_t(j)] = hi;
       zm[std::size_t(j)] = hi + double(opt.margin_height_mm);
     }
   }
-  for (int j = 0; j < nt; ++j) {
-    const auto r = outer(j, zm[std::size_t(j)]);
-    if (!r) return fail("the margin at θ = " + std::to_string(th[std::size_t(j)]) + " rad is not on the tooth surface");
-    rm[std::size_t(j)] = *r;
+  // Neighbour footprints: edges of the neighbour faces that reach above the lowest possible margin
+  // and come near the tooth, projected along the insertion axis.
+  std::vector<design::detail::Seg2> nb_segments;
+  {
+    double zlow = 1e300;
+    for (int j = 0; j < nt; ++j) zlow = std::min(zlow, opt.margin_S ? zm[std::size_t(j)] : zc[std::size_t(j)]);
+    const Eigen::Isometry3d X_DS = X_SD.inverse();
+    for (const auto& n : opt.neighbours_S) {
+      std::vector<Eigen::Vector3d> q(static_cast<std::size_t>(n.V.rows()));
+      for (Eigen::Index i = 0; i < n.V.rows(); ++i) q[std::size_t(i)] = X_DS * Eigen::Vector3d(n.V.row(i).transpose().template cast<double>());
+      for (Eigen::Index f = 0; f < n.F.rows(); ++f) {
+        const Eigen::Vector3d &a = q[std::size_t(n.F(f, 0))], &b = q[std::size_t(n.F(f, 1))], &c = q[std::size_t(n.F(f, 2))];
+        if (std::max({a.z(), b.z(), c.z()}) < zlow) continue;
+        if (std::min({a.head<2>().norm(), b.head<2>().norm(), c.head<2>().norm()}) > rmax + 2) continue;
+        nb_segments.push_back({a.head<2>(), b.head<2>()});
+        nb_segments.push_back({b.head<2>(), c.head<2>()});
+        nb_segments.push_back({c.head<2>(), a.head<2>()});
+      }
+    }
+  }
+  const auto set_radii = [&]() -> std::string {
+    for (int j = 0; j < nt; ++j) {
+      const auto r = outer(j, zm[std::size_t(j)]);
+      if (!r) return "the margin at θ = " + std::to_string(th[std::size_t(j)]) + " rad is not on the tooth surface";
+      rm[std::size_t(j)] = *r;
+    }
+    return {};
+  };
+  if (const std::string why = set_radii(); !why.empty()) return fail(why);
+  if (!opt.margin_S) {
+    // Slope limit along the margin (arc length at the inner shoulder radius r_ref): the largest
+    // s-Lipschitz function below the requested margin, raised to the smallest s-Lipschitz function
+    // above the cervical end (+ the floor). Both envelopes are s-Lipschitz, so is their maximum.
+    const double s_max = opt.max_margin_slope_deg >= 90 ? 0.0 : std::tan(double(opt.max_margin_slope_deg) * pi / 180);
+    const double r_ref = std::max(0.25 * *std::min_element(rm.begin(), rm.end()), *std::min_element(rm.begin(), rm.end()) - w_sh);
+    const double floor_h = std::min(double(opt.margin_height_mm), 0.05);
+    auto arc = [&](int a, int b) {
+      const int d = std::abs(a - b);
+      return 2 * pi * std::min(d, nt - d) / nt * r_ref;
+    };
+    std::vector<double> z0 = zm, floor_env(static_cast<std::size_t>(nt));
+    if (s_max > 0) {
+      for (int j = 0; j < nt; ++j) {
+        double L = 1e300, Mf = -1e300;
+        for (int k = 0; k < nt; ++k) {
+          L = std::min(L, z0[std::size_t(k)] + s_max * arc(j, k));
+          Mf = std::max(Mf, zc[std::size_t(k)] + floor_h - s_max * arc(j, k));
+        }
+        floor_env[std::size_t(j)] = Mf;
+        zm[std::size_t(j)] = std::max(L, Mf);
+      }
+      z0 = zm;
+    } else {
+      for (int j = 0; j < nt; ++j) floor_env[std::size_t(j)] = zc[std::size_t(j)] + floor_h;
+    }
+    if (const std::string why = set_radii(); !why.empty()) return fail(why);
+    // Neighbour clearance: lower the margin (spread with the same slope limit) where the finishing
+    // line's footprint comes closer than the clearance to a neighbour's.
+    if (!opt.neighbours_S.empty()) {
+      std::vector<double> lowering(static_cast<std::size_t>(nt), 0.0);
+      const double step = 0.05;
+      for (int it = 0; it < 60; ++it) {
+        const auto ec = design::detail::footprint_edge_clearance(rm, th, nb_segments);
+        bool progress = false, violated = false;
+        for (int j = 0; j < nt; ++j) {
+          if (ec[std::size_t(j)] >= double(opt.neighbour_clearance_mm)) continue;
+          violated = true;
+          for (int k : {j, (j + 1) % nt})
+            if (zm[std::size_t(k)] > floor_env[std::size_t(k)] + 1e-9) {
+              lowering[std::size_t(k)] += step;
+              progress = true;
+            }
+        }
+        if (!violated || !progress) break;
+        for (int j = 0; j < nt; ++j) {
+          double spread = 0;
+          for (int k = 0; k < nt; ++k) spread = std::max(spread, lowering[std::size_t(k)] - (s_max > 0 ? s_max * arc(j, k) : (j == k ? 0.0 : 1e300)));
+          zm[std::size_t(j)] = z0[std::size_t(j)] - spread;
+        }
+        if (s_max > 0) {  // back to s-Lipschitz (only lowers further), then the floor (also s-Lipschitz)
+          const std::vector<double> zl = zm;
+          for (int j = 0; j < nt; ++j) {
+            double L = 1e300;
+            for (int k = 0; k < nt; ++k) L = std::min(L, zl[std::size_t(k)] + s_max * arc(j, k));
+            zm[std::size_t(j)] = L;
+          }
+        }
+        for (int j = 0; j < nt; ++j) zm[std::size_t(j)] = std::max(zm[std::size_t(j)], floor_env[std::size_t(j)]);
+        if (const std::string why = set_radii(); !why.empty()) return fail(why);
+      }
+      for (int j = 0; j < nt; ++j) rep.max_margin_lowering_mm = std::max(rep.max_margin_lowering_mm, S(z0[std::size_t(j)] - zm[std::size_t(j)]));
+    }
+    double hmn = 1e300, hmx = -1e300;
+    for (int j = 0; j < nt; ++j) {
+      hmn = std::min(hmn, zm[std::size_t(j)] - zc[std::size_t(j)]);
+      hmx = std::max(hmx, zm[std::size_t(j)] - zc[std::size_t(j)]);
+    }
+    rep.min_margin_height_mm = S(hmn);
+    rep.max_margin_height_mm = S(hmx);
+  }
+  if (!opt.neighbours_S.empty()) {
+    const auto ec = design::detail::footprint_edge_clearance(rm, th, nb_segments);
+    rep.min_neighbour_clearance_mm = S(*std::min_element(ec.begin(), ec.end()));
   }
   const double zm_max = *std::max_element(zm.begin(), zm.end());
 
@@ -673,6 +884,9 @@ CrownDesign<S> design_crown_preparation(const M& unprepared_S, const CrownDesign
   if (rep.outside_vertices > 0) rep.warnings.push_back(std::to_string(rep.outside_vertices) + " prepared vertices lie outside the unprepared tooth");
   if (!rep.thin_points_S.empty())
     rep.warnings.push_back(std::to_string(rep.thin_points_S.size()) + " axial-wall points are closer than " + num(double(opt.min_remaining_mm)) + " mm to the long axis (thin remaining structure)");
+  if (!opt.neighbours_S.empty() && rep.min_neighbour_clearance_mm < opt.neighbour_clearance_mm)
+    rep.warnings.push_back("the finishing line's footprint comes within " + num(double(rep.min_neighbour_clearance_mm)) + " mm of a neighbour's (requested " + num(double(opt.neighbour_clearance_mm)) +
+                           " mm; negative: overlap) even with the margin at the cervical end there: a bur kept inside it can touch the neighbour");
   if (rep.occlusal_clearance_mm < opt.min_remaining_mm)
     rep.warnings.push_back("the occlusal surface is only " + num(double(rep.occlusal_clearance_mm)) + " mm above the margin");
 
