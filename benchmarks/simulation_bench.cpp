@@ -1,6 +1,7 @@
 // Simulation of a whole molar plan (the planner's default, paper-density plan on the molar phantom):
 // tri-dexel stock from the unprepared tooth, sweep of every move, neighbour check, prepared surface.
-// Arg: dexel resolution in micrometres. Threads: 2 (this machine's cores).
+// Args: dexel resolution in micrometres, threads. Times are wall clock (UseRealTime); the CPU column
+// is the whole process's CPU time (MeasureProcessCPUTime), all threads included.
 #include <benchmark/benchmark.h>
 
 #include "toothprep/phantom/make_phantom.hpp"
@@ -41,7 +42,7 @@ void BM_SimulateMolarPlan(benchmark::State& state) {
   const Case& c = molar();
   SimulationOptions<double> opt;
   opt.resolution_mm = double(state.range(0)) * 1e-3;
-  opt.threads = 2;
+  opt.threads = static_cast<int>(state.range(1));
   std::size_t tris = 0;
   double removed = 0, nb = 0;
   for (auto _ : state) {
@@ -56,9 +57,28 @@ void BM_SimulateMolarPlan(benchmark::State& state) {
   state.counters["removed_mm3"] = removed;
   state.counters["neighbour_mm3"] = nb;
 }
-BENCHMARK(BM_SimulateMolarPlan)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_SimulateMolarPlan)
+    ->Args({20, 2})
+    ->Args({20, 1})
+    ->Args({40, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Iterations(3);
 
-// The sweep alone (stock copied in), to separate it from stock building and surface extraction.
+// The phases alone, same case: the tri-dexel stock from the unprepared tooth; the sweep (stock copied
+// in, no neighbours); the surface of the swept stock.
+void BM_StockMolarPlan(benchmark::State& state) {
+  const Case& c = molar();
+  const TriMesh<double> stock_T = transformed(c.pc.unprepared, Isometry3<double>(c.path.X_ST.inverse()));
+  const StockOptions<double> so{.resolution_mm = double(state.range(0)) * 1e-3, .threads = static_cast<int>(state.range(1))};
+  for (auto _ : state) {
+    const auto v = make_mesh_stock(stock_T, so);
+    benchmark::DoNotOptimize(v.inconsistent_rows);
+  }
+}
+BENCHMARK(BM_StockMolarPlan)->Args({20, 2})->Args({20, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(3);
+
 void BM_SweepMolarPlan(benchmark::State& state) {
   const Case& c = molar();
   const TriMesh<double> stock_T = transformed(c.pc.unprepared, Isometry3<double>(c.path.X_ST.inverse()));
@@ -67,11 +87,25 @@ void BM_SweepMolarPlan(benchmark::State& state) {
     state.PauseTiming();
     auto v = stock;
     state.ResumeTiming();
-    const auto r = sweep_toolpath(v, c.path, RemovalOptions<double>{.threads = 2});
+    const auto r = sweep_toolpath(v, c.path, RemovalOptions<double>{.threads = static_cast<int>(state.range(1))});
     benchmark::DoNotOptimize(r.removed_total_mm3);
   }
 }
-BENCHMARK(BM_SweepMolarPlan)->Arg(20)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_SweepMolarPlan)->Args({20, 2})->Args({20, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(3);
+
+void BM_SurfaceMolarPlan(benchmark::State& state) {
+  const Case& c = molar();
+  const TriMesh<double> stock_T = transformed(c.pc.unprepared, Isometry3<double>(c.path.X_ST.inverse()));
+  auto stock = make_mesh_stock(stock_T, StockOptions<double>{.resolution_mm = double(state.range(0)) * 1e-3});
+  sweep_toolpath(stock, c.path);
+  std::size_t tris = 0;
+  for (auto _ : state) {
+    const auto mesh = extract_surface(stock, SurfaceOptions{.threads = static_cast<int>(state.range(1))});
+    tris = static_cast<std::size_t>(mesh.F.rows());
+  }
+  state.counters["triangles"] = double(tris);
+}
+BENCHMARK(BM_SurfaceMolarPlan)->Args({20, 2})->Args({20, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(3);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -108,3 +108,34 @@ TEST(DexelSurface, CylindricalHoleWallIsExact) {
   // The enclosed volume is the box minus the hole.
   EXPECT_NEAR(sim_test::mesh_volume(mesh), 48.0 - kPi * R * R * 2.0, 0.05);
 }
+
+// Stock, sweep and surface do not depend on the thread count: the same rows and, bit for bit, the
+// same mesh for 1, 2, 3 and 7 threads (a mesh stock, a ball-end loop cut through it).
+TEST(DexelSurface, IdenticalForAnyThreadCount) {
+  const TriMesh<double> m = sim_test::blob(4);   // about 10 × 9 × 7 mm
+  Toolpath<double> tp;
+  tp.cutter = CutterSpec{CutterKind::ball, 0.5, 4.0, 0.5, 0};
+  for (int i = 0; i < 200; ++i) {
+    const double a = i * 0.06;
+    ToolpathPoint<double> p;
+    p.p_T = {4.2 * std::cos(a), 3.6 * std::sin(a), 6.5 - 0.01 * i};
+    p.feed_mm_s = 1;
+    tp.points.push_back(p);
+  }
+  std::vector<DexelVolume<double>> vols;
+  std::vector<TriMesh<double>> meshes;
+  for (const int t : {1, 2, 3, 7}) {
+    auto vol = make_mesh_stock(m, StockOptions<double>{.resolution_mm = 0.05, .threads = t});
+    sweep_toolpath(vol, tp, RemovalOptions<double>{.threads = t});
+    meshes.push_back(extract_surface(vol, SurfaceOptions{.threads = t}));
+    vols.push_back(std::move(vol));
+  }
+  EXPECT_GT(meshes[0].F.rows(), 10000);
+  EXPECT_TRUE(build_topology(meshes[0]).closed());
+  for (std::size_t c = 1; c < vols.size(); ++c) {
+    EXPECT_EQ(vols[c].inconsistent_rows, vols[0].inconsistent_rows);
+    for (int w = 0; w < 3; ++w) EXPECT_TRUE(vols[c].family[w].rows == vols[0].family[w].rows) << "case " << c << ", family " << w;
+    EXPECT_TRUE(meshes[c].V == meshes[0].V) << "case " << c;
+    EXPECT_TRUE(meshes[c].F == meshes[0].F) << "case " << c;
+  }
+}

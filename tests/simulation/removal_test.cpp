@@ -154,3 +154,67 @@ TEST(Removal, StaticPlungeRemovesBurVolume) {
     EXPECT_NEAR(res.removed_total_mm3, exact, 0.01 * exact) << text;
   }
 }
+
+// The x- and y-dexels are cut through pending unions (per column and per row); the result equals
+// subtracting every move's exact interval from every row one by one, in path order (the oracle), for
+// sloped flat moves and for the stepped moves of a ball end. Exact equality of the endpoint lists.
+TEST(Removal, LateralFamiliesMatchOneByOneSubtraction) {
+  for (const CutterSpec c : {CutterSpec{CutterKind::flat, 0.5, 4.0, 0, 0}, CutterSpec{CutterKind::ball, 0.6, 4.0, 0.6, 0}}) {
+    Toolpath<double> tp;
+    tp.cutter = c;
+    for (int i = 0; i < 300; ++i) {
+      const double a = i * 0.07;
+      ToolpathPoint<double> p;
+      // A rising, wobbling loop, with runs of equal height (horizontal moves) every 10 points.
+      p.p_T = {5 + 3 * std::cos(a), 3 + 2 * std::sin(a), 4.2 - 0.006 * (i - i % 10 * (i / 10 % 2)) + 0.03 * std::sin(5 * a)};
+      p.feed_mm_s = 1;
+      tp.points.push_back(p);
+    }
+    auto stock = make_box_stock(box(), StockOptions<double>{.resolution_mm = 0.05});
+    auto oracle = stock;
+    sweep_toolpath(stock, tp, RemovalOptions<double>{.threads = 2});
+    const SweptProfile<double> prof(c);
+    std::vector<Move<double>> moves{{tp.points[0].p_T, tp.points[0].p_T, false}};
+    for (std::size_t i = 1; i < tp.points.size(); ++i) split_move(prof, tp.points[i - 1].p_T, tp.points[i].p_T, 0.005, moves);
+    const auto& g = oracle.grid;
+    for (const auto& m : moves) {
+      // Each row's interval as the sweep defines it: the stadium of the whole motion where all of it
+      // passes a height (sloped flat moves) or where the bur is cylindrical (horizontal moves), else
+      // swept_horizontal.
+      const double zlow = std::min(m.p0.z(), m.p1.z()), zmax = std::max(m.p0.z(), m.p1.z());
+      for (int w = 0; w < 2; ++w) {
+        auto& f = oracle.family[w];
+        const int u = f.axes.w, v = f.axes.o;
+        for (int a = 0; a < f.count_o; ++a)
+          for (int k = g.index_ceil(2, zlow); k <= g.index_floor(2, zmax + prof.L); ++k) {
+            if (k < 0 || k >= f.count_n) continue;
+            const double cv = g.coord(v, a), cz = g.coord(2, k), h = cz - m.p0.z();
+            Interval<double> iv;
+            if (m.sloped && cz >= zmax && cz - prof.L <= zlow) iv = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], prof.r_max, cv);
+            else if (!m.sloped && h >= prof.cyl_start && h <= prof.L) iv = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], prof.r_cyl, cv);
+            else iv = swept_horizontal(prof, m, u, v, cv, cz);
+            if (!iv.empty()) simulation::detail::subtract_interval(f.rows[f.row(a, k)], iv.lo, iv.hi);
+          }
+      }
+      auto& f = oracle.family[2];
+      for (int j = 0; j < f.count_o; ++j) {
+        const auto ch = stadium_chord(m.p0.x(), m.p0.y(), m.p1.x(), m.p1.y(), prof.r_max, g.coord(1, j));
+        if (ch.empty()) continue;
+        for (int i = std::max(0, g.index_ceil(0, ch.lo)); i <= std::min(f.count_n - 1, g.index_floor(0, ch.hi)); ++i) {
+          const auto iv = swept_z(prof, m, g.coord(0, i), g.coord(1, j));
+          if (!iv.empty()) simulation::detail::subtract_interval(f.rows[f.row(j, i)], iv.lo, iv.hi);
+        }
+      }
+    }
+    for (int w = 0; w < 3; ++w) {
+      const auto& f = stock.family[w];
+      std::size_t differ = 0, first = f.rows.size();
+      for (std::size_t r = 0; r < f.rows.size(); ++r)
+        if (f.rows[r] != oracle.family[w].rows[r]) {
+          ++differ;
+          first = std::min(first, r);
+        }
+      EXPECT_EQ(differ, 0u) << "cutter " << int(c.kind) << ", family " << w << ", first differing row " << first;
+    }
+  }
+}

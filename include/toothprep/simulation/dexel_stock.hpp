@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "toothprep/core/error.hpp"
 #include "toothprep/mesh/mesh_traits.hpp"
 #include "toothprep/simulation/detail/intervals.hpp"
+#include "toothprep/simulation/detail/parallel.hpp"
 
 namespace toothprep::simulation {
 
@@ -104,6 +106,7 @@ struct StockOptions {
   S margin_mm = S(-1);          ///< empty border; < 0 means two grid spacings
   bool tri_dexel = true;        ///< false: z-dexels only (enough for volumes, not for surfaces)
   std::optional<Eigen::AlignedBox<S, 3>> region_T = std::nullopt;  ///< restrict the grid to this box (tooth frame)
+  int threads = 0;              ///< mesh stocks: 0 = hardware concurrency; the stock does not depend on it
 };
 
 namespace detail {
@@ -149,17 +152,21 @@ S orient2(S ax, S ay, S bx, S by, S qx, S qy) {
   return (bx - ax) * (qy - ay) - (by - ay) * (qx - ax);
 }
 
-/// Rasterises every triangle onto the lines of family w and fills the rows by winding number.
+/// Rasterises the triangles `faces` (increasing indices; every triangle reaching the range) onto the
+/// lines of family w with outer index in [io_begin, io_end) and fills those rows by winding number
+/// (rows of other ranges are untouched, so ranges run in parallel).
 /// Rays through shared edges and vertices are counted once: each edge is evaluated in a canonical
 /// direction (lower vertex id first, so both faces compute the same number) and a line exactly on an
 /// edge is perturbed symbolically by (ε, ε²) in the (o, n) plane.
 template <class S, TriangleMesh M>
-std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& mesh_T) {
+std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& mesh_T,
+                             const std::vector<std::uint32_t>& faces, int io_begin, int io_end) {
   using MS = mesh_scalar_t<M>;
   const auto [w, o, n] = f.axes;
-  std::vector<std::vector<std::pair<S, int>>> hits(f.rows.size());
-  const std::size_t nf = num_faces(mesh_T);
-  for (std::size_t fi = 0; fi < nf; ++fi) {
+  if (io_begin >= io_end) return 0;
+  const std::size_t row0 = f.row(io_begin, 0);
+  std::vector<std::vector<std::pair<S, int>>> hits(f.row(io_end, 0) - row0);
+  for (const std::uint32_t fi : faces) {
     const auto t = face(mesh_T, fi);
     Vec3<S> P[3];
     for (int c = 0; c < 3; ++c) P[c] = vertex(mesh_T, static_cast<std::size_t>(t[c])).template cast<S>();
@@ -168,7 +175,7 @@ std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& 
     const int sgn = nrm[w] < 0 ? +1 : -1;   // +1: the line enters material going +w
     S mo = std::min({P[0][o], P[1][o], P[2][o]}), Mo = std::max({P[0][o], P[1][o], P[2][o]});
     S mn = std::min({P[0][n], P[1][n], P[2][n]}), Mn = std::max({P[0][n], P[1][n], P[2][n]});
-    const int io0 = std::max(0, g.index_ceil(o, mo)), io1 = std::min(f.count_o - 1, g.index_floor(o, Mo));
+    const int io0 = std::max(io_begin, g.index_ceil(o, mo)), io1 = std::min(io_end - 1, g.index_floor(o, Mo));
     const int in0 = std::max(0, g.index_ceil(n, mn)), in1 = std::min(f.count_n - 1, g.index_floor(n, Mn));
     if (io0 > io1 || in0 > in1) continue;
     // Canonical edges: (A, B) with A the lower vertex id; sigma: side of the third vertex.
@@ -205,7 +212,7 @@ std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& 
         S wc;
         if (sum > 0) wc = (lam[0] * P[2][w] + lam[1] * P[0][w] + lam[2] * P[1][w]) / sum;
         else wc = (P[0][w] + P[1][w] + P[2][w]) / S(3);
-        hits[f.row(io, in)].emplace_back(wc, sgn);
+        hits[f.row(io, in) - row0].emplace_back(wc, sgn);
       }
     }
     (void)sizeof(MS);
@@ -215,7 +222,7 @@ std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& 
     auto& h = hits[r];
     if (h.empty()) continue;
     std::sort(h.begin(), h.end());
-    auto& out = f.rows[r];
+    auto& out = f.rows[row0 + r];
     int wind = 0;
     for (const auto& [c, s] : h) {
       const int before = wind;
@@ -241,7 +248,7 @@ std::size_t rasterise_family(DexelFamily<S>& f, const DexelGrid<S>& g, const M& 
       else { clean.push_back(a); clean.push_back(b); }
     }
     out.swap(clean);
-    f.refresh_extent(r);
+    f.refresh_extent(row0 + r);
     std::vector<std::pair<S, int>>().swap(h);
   }
   return inconsistent;
@@ -290,12 +297,42 @@ DexelVolume<S> make_mesh_stock(const M& mesh_T, const StockOptions<S>& opt = {})
   for (std::size_t i = 0; i < nv; ++i) box.extend(vertex(mesh_T, i).template cast<S>());
   DexelVolume<S> v;
   v.grid = detail::make_grid(box, opt);
+  // Tasks: kRows outer rows of one family each, casting the triangles that reach them (bucketed
+  // first, in face order) onto their own rows.
+  constexpr int kRows = 32;
+  struct Task {
+    int w, io0, io1;
+    std::vector<std::uint32_t> faces;
+  };
+  std::vector<Task> tasks;
+  const std::size_t nf = num_faces(mesh_T);
   for (int w = 0; w < 3; ++w) {
     if (!opt.tri_dexel && w != 2) continue;
-    detail::init_family(v.family[w], v.grid, w);
-    if (v.family[w].rows.empty()) continue;
-    v.inconsistent_rows += detail::rasterise_family(v.family[w], v.grid, mesh_T);
+    auto& f = v.family[w];
+    detail::init_family(f, v.grid, w);
+    if (f.rows.empty()) continue;
+    const std::size_t first = tasks.size();
+    for (int io = 0; io < f.count_o; io += kRows) tasks.push_back({w, io, std::min(f.count_o, io + kRows), {}});
+    const int o = f.axes.o;
+    for (std::size_t fi = 0; fi < nf; ++fi) {
+      const auto t = face(mesh_T, fi);
+      S mo = std::numeric_limits<S>::infinity(), Mo = -mo;
+      for (int c = 0; c < 3; ++c) {
+        const S x = vertex(mesh_T, static_cast<std::size_t>(t[c])).template cast<S>()[o];
+        mo = std::min(mo, x);
+        Mo = std::max(Mo, x);
+      }
+      const int io0 = std::max(0, v.grid.index_ceil(o, mo)), io1 = std::min(f.count_o - 1, v.grid.index_floor(o, Mo));
+      for (int b = io0 / kRows; io0 <= io1 && b <= io1 / kRows; ++b)
+        tasks[first + static_cast<std::size_t>(b)].faces.push_back(static_cast<std::uint32_t>(fi));
+    }
   }
+  std::vector<std::size_t> inconsistent(tasks.size(), 0);
+  detail::parallel_tasks(tasks.size(), opt.threads, [&](std::size_t t) {
+    const Task& k = tasks[t];
+    inconsistent[t] = detail::rasterise_family(v.family[static_cast<std::size_t>(k.w)], v.grid, mesh_T, k.faces, k.io0, k.io1);
+  });
+  for (const std::size_t c : inconsistent) v.inconsistent_rows += c;
   return v;
 }
 

@@ -56,8 +56,38 @@ struct SweepWorker {
   const SweptProfile<S>& prof;
   int thread, threads;
   bool owns(int io) const { return ((io >> 2) % threads) == thread; }
+  static constexpr int kBlock = 8;   // rows per block of the extent hierarchies below
 
-  void z_family(DexelFamily<S>& f, const DexelGrid<S>& g, const Move<S>& m, std::int64_t& acc) const {
+  // z-dexels: removal in path order (volumes are accounted per move). Each row's extent is kept
+  // packed beside the others, and rows are grouped in blocks of kBlock consecutive x with their
+  // common extent, so a move skips a block at once where it is cut below the bur already.
+  struct ZState {
+    std::vector<Interval<S>> ext;     // per row
+    std::vector<Interval<S>> block;   // per (y row, block)
+    int blocks_per_row = 0;
+    void init(const DexelFamily<S>& f) {
+      ext.resize(f.rows.size());
+      for (std::size_t r = 0; r < f.rows.size(); ++r) ext[r] = {f.lo[r], f.hi[r]};
+      blocks_per_row = (f.count_n + kBlock - 1) / kBlock;
+      block.assign(static_cast<std::size_t>(f.count_o) * static_cast<std::size_t>(blocks_per_row), Interval<S>{});
+      for (int j = 0; j < f.count_o; ++j)
+        for (int b = 0; b < blocks_per_row; ++b) refresh_block(f, j, b);
+    }
+    Interval<S>& block_of(int j, int b) {
+      return block[static_cast<std::size_t>(j) * static_cast<std::size_t>(blocks_per_row) + static_cast<std::size_t>(b)];
+    }
+    void refresh_block(const DexelFamily<S>& f, int j, int b) {
+      Interval<S> e;
+      for (int i = b * kBlock; i < std::min(f.count_n, (b + 1) * kBlock); ++i) {
+        const Interval<S>& x = ext[f.row(j, i)];
+        if (x.empty()) continue;
+        if (e.empty()) e = x;
+        else { e.lo = std::min(e.lo, x.lo); e.hi = std::max(e.hi, x.hi); }
+      }
+      block_of(j, b) = e;
+    }
+  };
+  void z_family(DexelFamily<S>& f, ZState& st, const DexelGrid<S>& g, const Move<S>& m, std::int64_t& acc) const {
     if (!f.present()) return;
     const S R = prof.r_max;
     const S y0 = std::min(m.p0.y(), m.p1.y()) - R, y1 = std::max(m.p0.y(), m.p1.y()) + R;
@@ -69,63 +99,149 @@ struct SweepWorker {
       const Interval<S> ch = stadium_chord(m.p0.x(), m.p0.y(), m.p1.x(), m.p1.y(), R, cy);
       if (ch.empty()) continue;
       const int i0 = std::max(0, g.index_ceil(0, ch.lo)), i1 = std::min(f.count_n - 1, g.index_floor(0, ch.hi));
-      for (int i = i0; i <= i1; ++i) {
-        const std::size_t r = f.row(j, i);
-        if (!(f.lo[r] <= f.hi[r]) || f.hi[r] <= zlow || f.lo[r] >= ztop) continue;
-        const Interval<S> iv = swept_z(prof, m, g.coord(0, i), cy);
-        if (iv.empty() || f.hi[r] <= iv.lo || f.lo[r] >= iv.hi) continue;
-        const S rem = subtract_interval(f.rows[r], iv.lo, iv.hi);
-        if (rem > 0) {
-          f.refresh_extent(r);
-          acc += static_cast<std::int64_t>(std::llround(double(rem) * kFixedPoint));
+      for (int b = i0 / kBlock; i0 <= i1 && b <= i1 / kBlock; ++b) {
+        const Interval<S>& be = st.block_of(j, b);
+        if (be.empty() || be.hi <= zlow || be.lo >= ztop) continue;
+        const int ib0 = std::max(i0, b * kBlock), ib1 = std::min(i1, b * kBlock + kBlock - 1);
+        for (int i = ib0; i <= ib1; ++i) {
+          const std::size_t r = f.row(j, i);
+          Interval<S>& x = st.ext[r];
+          if (x.empty() || x.hi <= zlow || x.lo >= ztop) continue;
+          const Interval<S> iv = swept_z(prof, m, g.coord(0, i), cy);
+          if (iv.empty() || x.hi <= iv.lo || x.lo >= iv.hi) continue;
+          const S rem = subtract_interval(f.rows[r], iv.lo, iv.hi);
+          if (rem > 0) {
+            const Interval<S> old = x;
+            f.refresh_extent(r);
+            x = {f.lo[r], f.hi[r]};
+            if (old.lo == be.lo || old.hi == be.hi) st.refresh_block(f, j, b);
+            acc += static_cast<std::int64_t>(std::llround(double(rem) * kFixedPoint));
+          }
         }
       }
     }
   }
 
   // x-dexels (w = 0, outer y) or y-dexels (w = 1, outer x); inner index is z. These families only shape
-  // the final surface (volumes come from the z-dexels), and subtracting two overlapping intervals one
-  // after the other equals subtracting their union, so each row keeps a pending interval that grows
-  // while consecutive moves overlap it and is subtracted when a disjoint one arrives (or at the end).
-  // Rows are also grouped in blocks of kBlock consecutive heights with a conservative common extent,
-  // so a move skips a block at once when its footprint misses the block's material.
-  static constexpr int kBlock = 8;
+  // the final surface (volumes come from the z-dexels), and the material left in a row is the row
+  // minus the union of everything swept through it, whatever the order and grouping of the
+  // subtractions (the endpoints kept are copies, never computed). Two levels of pending unions use
+  // that:
+  // - a move is uniform over a run of heights [ka, kb] (horizontal moves: where the bur is
+  //   cylindrical; sloped flat moves: where the whole motion passes), meeting column a in one chord
+  //   there; each column keeps a pending (run, chord) that grows while consecutive moves have
+  //   overlapping chords and mostly the same run (consecutive moves of one layer; rows of either run
+  //   outside the common part get their chord at once), and is applied row by row when a disjoint
+  //   one arrives (or at the end);
+  // - each row keeps two pending intervals that grow while the intervals applied to it overlap one of
+  //   them; both are subtracted when a third, disjoint one arrives (or at the end).
+  // Rows are also grouped in blocks of kBlock consecutive heights with their common extent (kept exact:
+  // recomputed when the row that bounded it shrinks), so an interval skips a block at once when it
+  // misses the block's material.
+  struct Column {
+    int ka = 0, kb = -1;   // run of heights
+    Interval<S> iv;        // pending chord; empty: none
+  };
+  // Per row: its extent (a copy of the family's lo/hi, next to the pending intervals so one cache
+  // line serves the checks) and two pending intervals (a row crossing the tooth is cut near both
+  // ends by every layer, so two slots keep both unions without subtracting in between).
+  struct Row {
+    S lo = S(1), hi = S(-1);
+    Interval<S> p[2];
+  };
   struct HState {
-    std::vector<Interval<S>> pending;   // per row
+    std::vector<Row> row;               // per row
     std::vector<Interval<S>> block;     // per (outer, block)
+    std::vector<Column> column;         // per outer
     int blocks_per_column = 0;
     void init(const DexelFamily<S>& f) {
-      pending.assign(f.rows.size(), Interval<S>{});
+      row.assign(f.rows.size(), Row{});
+      for (std::size_t r = 0; r < f.rows.size(); ++r) {
+        row[r].lo = f.lo[r];
+        row[r].hi = f.hi[r];
+      }
+      column.assign(static_cast<std::size_t>(f.count_o), Column{});
       blocks_per_column = (f.count_n + kBlock - 1) / kBlock;
       block.assign(static_cast<std::size_t>(f.count_o) * static_cast<std::size_t>(blocks_per_column), Interval<S>{});
       for (int a = 0; a < f.count_o; ++a)
         for (int b = 0; b < blocks_per_column; ++b) refresh_block(f, a, b);
     }
+    Interval<S>& block_of(int a, int b) {
+      return block[static_cast<std::size_t>(a) * static_cast<std::size_t>(blocks_per_column) + static_cast<std::size_t>(b)];
+    }
     void refresh_block(const DexelFamily<S>& f, int a, int b) {
       Interval<S> e;
       for (int k = b * kBlock; k < std::min(f.count_n, (b + 1) * kBlock); ++k) {
-        const std::size_t r = f.row(a, k);
-        if (!(f.lo[r] <= f.hi[r])) continue;
-        if (e.empty()) e = {f.lo[r], f.hi[r]};
-        else { e.lo = std::min(e.lo, f.lo[r]); e.hi = std::max(e.hi, f.hi[r]); }
+        const Row& w = row[f.row(a, k)];
+        if (!(w.lo <= w.hi)) continue;
+        if (e.empty()) e = {w.lo, w.hi};
+        else { e.lo = std::min(e.lo, w.lo); e.hi = std::max(e.hi, w.hi); }
       }
-      block[static_cast<std::size_t>(a) * static_cast<std::size_t>(blocks_per_column) + static_cast<std::size_t>(b)] = e;
+      block_of(a, b) = e;
     }
   };
+  // Subtracts the pending intervals of row (a, k).
   static void flush(DexelFamily<S>& f, HState& st, int a, int k) {
     const std::size_t r = f.row(a, k);
-    Interval<S>& p = st.pending[r];
-    if (p.empty()) return;
-    if (subtract_interval(f.rows[r], p.lo, p.hi) > 0) {
-      f.refresh_extent(r);
-      st.refresh_block(f, a, k / kBlock);
+    Row& w = st.row[r];
+    S removed = 0;
+    for (auto& p : w.p) {
+      if (!p.empty()) removed += subtract_interval(f.rows[r], p.lo, p.hi);
+      p = Interval<S>{};
     }
-    p = Interval<S>{};
+    if (removed > 0) {
+      const S lo = w.lo, hi = w.hi;
+      f.refresh_extent(r);
+      w.lo = f.lo[r];
+      w.hi = f.hi[r];
+      // The block's extent can only change when this row bounded it.
+      const Interval<S>& be = st.block_of(a, k / kBlock);
+      if (lo == be.lo || hi == be.hi) st.refresh_block(f, a, k / kBlock);
+    }
+  }
+  // Adds iv to the pending intervals of row (a, k): merged into one it overlaps, else into a free
+  // slot, else both are subtracted first.
+  static void apply_row(DexelFamily<S>& f, HState& st, int a, int k, const Interval<S>& iv) {
+    const std::size_t r = f.row(a, k);
+    Row& w = st.row[r];
+    if (!(w.lo <= w.hi) || w.hi <= iv.lo || w.lo >= iv.hi) return;
+    for (auto& p : w.p) {
+      if (!p.empty() && iv.lo <= p.hi && iv.hi >= p.lo) {
+        p.lo = std::min(p.lo, iv.lo);
+        p.hi = std::max(p.hi, iv.hi);
+        return;
+      }
+    }
+    for (auto& p : w.p) {
+      if (p.empty()) {
+        p = iv;
+        return;
+      }
+    }
+    flush(f, st, a, k);
+    w.p[0] = iv;
+  }
+  // Applies iv to rows [ka, kb] of column a.
+  static void apply_rows(DexelFamily<S>& f, HState& st, int a, int ka, int kb, const Interval<S>& iv) {
+    for (int b = ka / kBlock; b <= kb / kBlock; ++b) {
+      const Interval<S>& be = st.block_of(a, b);
+      if (be.empty() || be.hi <= iv.lo || be.lo >= iv.hi) continue;
+      const int kb0 = std::max(ka, b * kBlock), kb1 = std::min(kb, b * kBlock + kBlock - 1);
+      for (int k = kb0; k <= kb1; ++k) apply_row(f, st, a, k, iv);
+    }
+  }
+  static void flush_column(DexelFamily<S>& f, HState& st, int a) {
+    Column& c = st.column[static_cast<std::size_t>(a)];
+    if (c.iv.empty()) return;
+    const Interval<S> iv = c.iv;
+    c.iv = Interval<S>{};
+    apply_rows(f, st, a, c.ka, c.kb, iv);
   }
   void flush_all(DexelFamily<S>& f, HState& st) const {
     if (!f.present()) return;
     for (int a = 0; a < f.count_o; ++a) {
       if (!owns(a)) continue;
+      flush_column(f, st, a);
       for (int k = 0; k < f.count_n; ++k) flush(f, st, a, k);
     }
   }
@@ -138,43 +254,58 @@ struct SweepWorker {
     const int a0 = std::max(0, g.index_ceil(v, v0)), a1 = std::min(f.count_o - 1, g.index_floor(v, v1));
     const int k0 = std::max(0, g.index_ceil(2, zlow)), k1 = std::min(f.count_n - 1, g.index_floor(2, ztop));
     if (k0 > k1) return;
-    const std::size_t bpc = static_cast<std::size_t>(st.blocks_per_column);
+    // The uniform run [ka, kb]: heights whose interval is the same chord for every column.
+    const auto uniform = [&](int k) {
+      const S cz = g.coord(2, k);
+      if (m.sloped) return cz >= zmax_m && cz - prof.L <= zlow;
+      const S h = cz - m.p0.z();
+      return h >= prof.cyl_start && h <= prof.L;
+    };
+    int ka = k0, kb = k1;
+    while (ka <= kb && !uniform(ka)) ++ka;
+    while (kb >= ka && !uniform(kb)) --kb;
+    const S r_uniform = m.sloped ? R : prof.r_cyl;
     for (int a = a0; a <= a1; ++a) {
       if (!owns(a)) continue;
       const S cv = g.coord(v, a);
       const Interval<S> foot = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], R, cv);
       if (foot.empty()) continue;
-      bool have_cyl = false;
-      Interval<S> cyl;
-      for (int b = k0 / kBlock; b <= k1 / kBlock; ++b) {
-        const Interval<S>& be = st.block[static_cast<std::size_t>(a) * bpc + static_cast<std::size_t>(b)];
-        if (be.empty() || be.hi <= foot.lo || be.lo >= foot.hi) continue;
-        const int kb0 = std::max(k0, b * kBlock), kb1 = std::min(k1, b * kBlock + kBlock - 1);
-        for (int k = kb0; k <= kb1; ++k) {
-          const std::size_t r = f.row(a, k);
-          if (!(f.lo[r] <= f.hi[r]) || f.hi[r] <= foot.lo || f.lo[r] >= foot.hi) continue;
-          const S cz = g.coord(2, k);
-          Interval<S> iv;
-          const S h = cz - m.p0.z();
-          if (m.sloped && cz >= zmax_m && cz - prof.L <= zlow) {
-            iv = foot;   // the whole move passes this height: the stadium of the full segment
-          } else if (!m.sloped && h >= prof.cyl_start && h <= prof.L) {
-            if (!have_cyl) {
-              cyl = stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], prof.r_cyl, cv);
-              have_cyl = true;
-            }
-            iv = cyl;
+      if (ka <= kb) {
+        const Interval<S> iv = r_uniform == R ? foot : stadium_chord(m.p0[u], m.p0[v], m.p1[u], m.p1[v], r_uniform, cv);
+        if (!iv.empty()) {
+          Column& c = st.column[static_cast<std::size_t>(a)];
+          // Runs drift by a row or two between consecutive sloped moves: keep their common part
+          // pending (while it is at least half of the new run) and apply the rest at once.
+          const int ia = std::max(c.ka, ka), ib = std::min(c.kb, kb);
+          if (!c.iv.empty() && iv.lo <= c.iv.hi && iv.hi >= c.iv.lo && 2 * (ib - ia + 1) >= kb - ka + 1) {
+            if (c.ka < ia) apply_rows(f, st, a, c.ka, ia - 1, c.iv);
+            if (ib < c.kb) apply_rows(f, st, a, ib + 1, c.kb, c.iv);
+            if (ka < ia) apply_rows(f, st, a, ka, ia - 1, iv);
+            if (ib < kb) apply_rows(f, st, a, ib + 1, kb, iv);
+            c.ka = ia;
+            c.kb = ib;
+            c.iv.lo = std::min(c.iv.lo, iv.lo);
+            c.iv.hi = std::max(c.iv.hi, iv.hi);
           } else {
-            iv = swept_horizontal(prof, m, u, v, cv, cz);
+            flush_column(f, st, a);
+            c.ka = ka;
+            c.kb = kb;
+            c.iv = iv;
           }
-          if (iv.empty() || f.hi[r] <= iv.lo || f.lo[r] >= iv.hi) continue;
-          Interval<S>& p = st.pending[r];
-          if (!p.empty() && iv.lo <= p.hi && iv.hi >= p.lo) {
-            p.lo = std::min(p.lo, iv.lo);
-            p.hi = std::max(p.hi, iv.hi);
-          } else {
-            flush(f, st, a, k);
-            p = iv;
+        }
+      }
+      // The other heights, one by one: [k0, k1] without the uniform run.
+      const int runs[2][2] = {{k0, ka <= kb ? ka - 1 : k1}, {ka <= kb ? kb + 1 : k1 + 1, k1}};
+      for (const auto& run : runs) {
+        for (int b = run[0] / kBlock; run[0] <= run[1] && b <= run[1] / kBlock; ++b) {
+          const Interval<S>& be = st.block_of(a, b);
+          if (be.empty() || be.hi <= foot.lo || be.lo >= foot.hi) continue;
+          const int kb0 = std::max(run[0], b * kBlock), kb1 = std::min(run[1], b * kBlock + kBlock - 1);
+          for (int k = kb0; k <= kb1; ++k) {
+            const Row& w = st.row[f.row(a, k)];
+            if (!(w.lo <= w.hi) || w.hi <= foot.lo || w.lo >= foot.hi) continue;
+            const Interval<S> iv = swept_horizontal(prof, m, u, v, cv, g.coord(2, k));
+            if (!iv.empty()) apply_row(f, st, a, k, iv);
           }
         }
       }
@@ -224,8 +355,11 @@ RemovalResult<S> sweep_toolpath(DexelVolume<S>& stock, const Toolpath<S>& path, 
   T = std::max(1, std::min(T, 64));
   std::vector<std::vector<std::int64_t>> acc(static_cast<std::size_t>(T)), nacc(static_cast<std::size_t>(T));
   typename detail::SweepWorker<S>::HState hx, hy;
+  typename detail::SweepWorker<S>::ZState hz, hn;
   if (stock.family[0].present()) hx.init(stock.family[0]);
   if (stock.family[1].present()) hy.init(stock.family[1]);
+  if (stock.family[2].present()) hz.init(stock.family[2]);
+  if (neighbours && neighbours->family[2].present()) hn.init(neighbours->family[2]);
   const auto work = [&](int t) {
     detail::SweepWorker<S> wk{prof, t, T};
     auto& a = acc[static_cast<std::size_t>(t)];
@@ -235,10 +369,10 @@ RemovalResult<S> sweep_toolpath(DexelVolume<S>& stock, const Toolpath<S>& path, 
     for (std::size_t mi = 0; mi < moves.size(); ++mi) {
       const Move<S>& m = moves[mi];
       const std::size_t pi = owner[mi];
-      wk.z_family(stock.family[2], stock.grid, m, a[pi]);
+      wk.z_family(stock.family[2], hz, stock.grid, m, a[pi]);
       wk.h_family(stock.family[0], hx, stock.grid, m);
       wk.h_family(stock.family[1], hy, stock.grid, m);
-      if (neighbours) wk.z_family(neighbours->family[2], neighbours->grid, m, na[pi]);
+      if (neighbours) wk.z_family(neighbours->family[2], hn, neighbours->grid, m, na[pi]);
     }
     wk.flush_all(stock.family[0], hx);
     wk.flush_all(stock.family[1], hy);

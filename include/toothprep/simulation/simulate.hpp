@@ -63,7 +63,7 @@ SimulationResult<S> run(DexelVolume<S> stock, const Toolpath<S>& path, const std
     const auto region = nbox.intersection(swept);
     if (!region.isEmpty() && all.F.rows() > 0) {
       StockOptions<S> so{.resolution_mm = opt.resolution_mm, .margin_mm = S(0), .tri_dexel = false,
-                         .region_T = region};
+                         .region_T = region, .threads = opt.threads};
       nb = make_mesh_stock(all, so);
     }
   }
@@ -71,7 +71,7 @@ SimulationResult<S> run(DexelVolume<S> stock, const Toolpath<S>& path, const std
   res.removal = sweep_toolpath(stock, path, ro, nb ? &*nb : nullptr);
   res.removal.neighbours_checked = !neighbours_S.empty();
   res.prepared_volume_mm3 = stock.volume_mm3();
-  if (opt.extract_surface) res.prepared_T = extract_surface(stock);
+  if (opt.extract_surface) res.prepared_T = extract_surface(stock, SurfaceOptions{.threads = opt.threads});
   res.volume = std::move(stock);
   return res;
 }
@@ -86,7 +86,7 @@ SimulationResult<S> simulate_preparation(const Toolpath<S>& path, const M& stock
                                          const std::vector<TriMesh<S>>& neighbours_S = {},
                                          const SimulationOptions<S>& opt = {}) {
   const TriMesh<S> stock_T = transformed(to_trimesh<S>(stock_S), Isometry3<S>(path.X_ST.inverse()));
-  StockOptions<S> so{.resolution_mm = opt.resolution_mm, .margin_mm = opt.margin_mm};
+  StockOptions<S> so{.resolution_mm = opt.resolution_mm, .margin_mm = opt.margin_mm, .threads = opt.threads};
   return detail::run(make_mesh_stock(stock_T, so), path, neighbours_S, opt);
 }
 
