@@ -21,7 +21,8 @@ endif()
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(toothprep ${sources} ${THREE_CPP})
 target_link_libraries(toothprep PRIVATE toothprep::core toothprep::safety CLI11::CLI11 toothprep_warnings)
-target_compile_definitions(toothprep PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(toothprep PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}"
+  TOOTHPREP_SAMPLE_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 set_source_files_properties(${THREE_CPP} PROPERTIES COMPILE_OPTIONS "-w")
 install(TARGETS toothprep)
 

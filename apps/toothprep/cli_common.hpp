@@ -60,5 +60,6 @@ Action add_simulate(CLI::App& app, Context& ctx);
 Action add_evaluate(CLI::App& app, Context& ctx);
 Action add_phantom(CLI::App& app, Context& ctx);
 Action add_demo(CLI::App& app, Context& ctx);
+Action add_design(CLI::App& app, Context& ctx);
 
 }  // namespace toothprep::cli

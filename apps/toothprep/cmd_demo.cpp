@@ -1,8 +1,11 @@
 // toothprep demo: the main job on bundled sample data — a phantom molar is generated, planned,
-// simulated and reported, and the plan summary and the predicted deviation table are printed.
+// simulated and reported; then a real lower first molar (FDI 36, with its neighbours 35 and 37, from
+// tests/data/real) gets a designed preparation that is planned and simulated the same way. The plan
+// summaries and the predicted deviation tables are printed.
 
 #include "cli_common.hpp"
 #include "cli_util.hpp"
+#include "design_job.hpp"
 #include "plan_job.hpp"
 #include "simulate_job.hpp"
 #include "toothprep/phantom/make_phantom.hpp"
@@ -16,7 +19,11 @@ Action add_demo(CLI::App& app, Context& ctx) {
   auto res = std::make_shared<double>(0.04);
   app.add_option("--out", *out, "output directory")->capture_default_str();
   app.add_option("--resolution", *res, "simulation dexel spacing, mm")->capture_default_str();
-  return [&ctx, out, res] {
+  auto data = std::make_shared<std::string>(TOOTHPREP_SAMPLE_DATA);
+  app.add_option("--data", *data, "the bundled sample data (tests/data of the source tree)")->capture_default_str();
+  auto phantom_only = std::make_shared<bool>(false);
+  app.add_flag("--phantom-only", *phantom_only, "skip the real-anatomy case");
+  return [&ctx, out, res, data, phantom_only] {
     const std::filesystem::path dir = *out;
     phantom::PhantomOptions po;
     po.kind = ToothKind::molar;
@@ -43,7 +50,41 @@ Action add_demo(CLI::App& app, Context& ctx) {
     say(ctx, "== simulate\n");
     const auto sim = simulate_plan_dir(ctx, job.out, *res);
     say(ctx, "== report: %s/plan/report.html\n", dir.string().c_str());
-    emit_json(ctx, {{"plan", plan.summary}, {"simulation", sim.summary}});
+    nlohmann::json summary = {{"plan", plan.summary}, {"simulation", sim.summary}};
+
+    if (!*phantom_only) {
+      // Real anatomy: no prepared scan exists, so the target is designed from the unprepared crown.
+      const std::filesystem::path real = std::filesystem::path(*data) / "real" / "sjtu-case0-lower-molar36";
+      const auto file = [&](int fdi) { return real / ("Ref_Mesh_Tag=0_FDI=" + std::to_string(fdi) + ".obj"); };
+      if (!std::filesystem::exists(file(36)))
+        throw IoError(file(36).string() + ": the bundled real molar is missing (pass --data DIR, or --phantom-only)");
+      DesignJob dj;
+      dj.unprepared = read_checked_mesh(file(36), "unprepared tooth");
+      dj.unprepared_name = file(36).string();
+      dj.neighbours = {read_checked_mesh(file(35), "neighbouring tooth"), read_checked_mesh(file(37), "neighbouring tooth")};
+      dj.tooth = ToothKind::molar;
+      dj.out = dir / "real36" / "design";
+      say(ctx, "== real molar FDI 36 (neighbours 35, 37): design\n");
+      const auto design = run_design(ctx, dj);
+      PlanJob rj;
+      rj.prep = design.prepared;
+      rj.prep_name = (dj.out / "prepared.stl").string();
+      rj.scan = concatenate(dj.unprepared, *design.neighbours);
+      rj.original = dj.unprepared;
+      for (Eigen::Index f = 0; f < dj.unprepared.F.rows(); ++f) rj.scan_target_faces.push_back(static_cast<int>(f));
+      rj.neighbours = design.neighbours;
+      rj.tooth = ToothKind::molar;
+      rj.outward = design.outward;
+      rj.bur = job.bur;
+      rj.out = dir / "real36" / "plan";
+      say(ctx, "== real molar: plan\n");
+      const auto rplan = run_plan(ctx, rj);
+      say(ctx, "== real molar: simulate\n");
+      const auto rsim = simulate_plan_dir(ctx, rj.out, *res);
+      say(ctx, "== report: %s/real36/plan/report.html\n", dir.string().c_str());
+      summary["real_molar"] = {{"design", design.summary}, {"plan", rplan.summary}, {"simulation", rsim.summary}};
+    }
+    emit_json(ctx, summary);
     return static_cast<int>(Exit::ok);
   };
 }

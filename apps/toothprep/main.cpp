@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   add(app.add_subcommand("simulate", "simulate material removal of a plan and predict the deviation table"), add_simulate);
   add(app.add_subcommand("evaluate", "signed deviation of a prepared tooth (scan) against the design"), add_evaluate);
   add(app.add_subcommand("phantom", "write a generated full-crown preparation case with its ground truth"), add_phantom);
-  add(app.add_subcommand("demo", "phantom molar -> plan -> simulate -> report, printing the plan summary and deviation table"), add_demo);
+  add(app.add_subcommand("design", "derive a full-crown preparation target from an unprepared tooth (and its neighbours)"), add_design);
+  add(app.add_subcommand("demo", "phantom molar, then a real molar (designed) -> plan -> simulate -> report, printing plan summaries and deviation tables"), add_demo);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

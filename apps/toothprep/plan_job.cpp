@@ -157,6 +157,12 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
                  {"reachable", reach.ok()},
                  {"unreachable_poses", reach.num_unreachable},
+                 {"reach_problems",
+                  {{"first_pose", reach.ok() ? nlohmann::json(nullptr) : nlohmann::json(reach.first_problem)},
+                   {"no_ik_solution", reach.num_unreachable}, {"joint_limit", reach.num_joint_limit},
+                   {"wrist_singular", reach.num_wrist_singular}, {"joint_speed", reach.num_speed},
+                   {"joint_acceleration", reach.num_acceleration}, {"joint_jump", reach.num_jumps},
+                   {"branch_change", reach.num_solution_changes}}},
                  {"max_joint_speed_ratio", reach.max_speed_ratio},
                  {"min_wrist_sin", reach.min_wrist_sin},
                  {"collision_check", collision},
@@ -189,7 +195,17 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
               v["part"].get<std::string>().c_str(), v["first"].get<std::size_t>(), v["last"].get<std::size_t>(),
               v["min_distance_mm"].get<double>(), v["at"].get<std::size_t>());
   }
-  if (!reach.ok()) say(ctx, "  program.script was not written: first problem at pose %zu\n", reach.first_problem);
+  if (!reach.ok()) {
+    // Say why, with counts: a user moves the set-up or the registration differently for each cause.
+    std::string why;
+    const std::pair<const char*, std::size_t> causes[] = {
+        {"no IK solution", reach.num_unreachable},  {"joint limit", reach.num_joint_limit}, {"wrist singular", reach.num_wrist_singular},
+        {"joint speed", reach.num_speed},           {"joint acceleration", reach.num_acceleration},
+        {"joint jump", reach.num_jumps},            {"IK branch change", reach.num_solution_changes}};
+    for (const auto& [name, n] : causes)
+      if (n > 0) why += (why.empty() ? "" : ", ") + std::string(name) + " at " + std::to_string(n) + " poses";
+    say(ctx, "  program.script was not written: first problem at pose %zu (%s)\n", reach.first_problem, why.c_str());
+  }
   say(ctx, "  wrote %s/{toolpath.json,toolpath.csv,%sreport.html,plan.json}\n", job.out.string().c_str(),
       reach.ok() ? "program.script," : "");
   return res;

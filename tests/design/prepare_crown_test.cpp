@@ -20,6 +20,7 @@
 #include "toothprep/mesh/aabb_tree.hpp"
 #include "toothprep/mesh/topology.hpp"
 #include "toothprep/phantom/make_phantom.hpp"
+#include "toothprep/design/arch_direction.hpp"
 #include "toothprep/planning/plan_preparation.hpp"
 #include "toothprep/simulation/simulate.hpp"
 
@@ -40,17 +41,12 @@ const Eigen::Vector3d kDataOcclusal(0, 1, 0);
 
 Eigen::Vector3d centroid(const tp::TriMesh<double>& m) { return m.V.colwise().mean().transpose(); }
 
-/// Buccal (outward) direction of the middle tooth of three neighbours in an arch: orthogonal to the
-/// insertion axis and to the mesiodistal chord, pointing away from the chord's midpoint (the arch is
-/// concave toward the tongue, so the middle crown lies on the convex, buccal side of its neighbours).
+/// Buccal (outward) direction of the middle tooth of three neighbours in an arch (the library's rule).
 Eigen::Vector3d outward_from_neighbours(const Eigen::Vector3d& axis, const Eigen::Vector3d& c_mid,
                                         const Eigen::Vector3d& c_mes, const Eigen::Vector3d& c_dis) {
-  Eigen::Vector3d md = c_dis - c_mes;
-  md -= md.dot(axis) * axis;
-  Eigen::Vector3d out = axis.cross(md).normalized();
-  const Eigen::Vector3d away = c_mid - (c_mes + c_dis) / 2;
-  if (out.dot(away) < 0) out = -out;
-  return out;
+  const auto r = tp::buccal_from_neighbours(axis, c_mid, c_mes, c_dis);
+  EXPECT_GT(r.offset_mm, 0.3) << "the tooth should stand buccal of its neighbours' chord";
+  return r.outward;
 }
 
 /// Common checks of a design: one boundary loop = the finishing line, lying on the unprepared surface.

@@ -157,3 +157,57 @@ TEST(Reachability, WristThreeWrapsContinuously) {
   }
   EXPECT_GT(rep.num_joint_limit, 100u);
 }
+
+// A 20° corner in the tool path at 1.4 mm/s, once as 0.1 µm steps around the corner (what push
+// contacts give in a concave corner of a real tooth) and once as plain 0.05 mm steps: joint
+// accelerations are differenced over at least one 2 ms control cycle, so the sub-cycle steps read
+// as the same physical corner, not as a spike 100× above the limit. Far too fast (3000 mm/s) stays
+// flagged either way.
+TEST(Reachability, SubCycleStepsAroundACornerAreNotAnAccelerationSpike) {
+  const auto robot = ur3e();
+  JointVector<double> q0;
+  q0 << 0.4, -1.3, 1.2, -0.9, -1.2, 0.2;
+  const Isometry3<double> X0 = forward(robot, q0);
+  auto corner = [&](double step_mm, double feed, double tiny_mm) {
+    std::vector<Isometry3<double>> XF;
+    std::vector<double> t;
+    const Vec3<double> d1(1, 0, 0), d2 = Vec3<double>(std::cos(0.349), std::sin(0.349), 0);
+    Vec3<double> p = Vec3<double>::Zero();
+    double time = 0;
+    for (int i = 0; i < 400; ++i) {
+      const double s = (i >= 190 && i < 210) ? tiny_mm : step_mm;
+      p += s * (i < 200 ? d1 : d2);
+      time += s / feed;
+      Isometry3<double> X = X0;
+      X.translation() += p;
+      XF.push_back(X);
+      t.push_back(time);
+    }
+    return check_reachability<UrModel<double>>(robot, XF, t);
+  };
+  const auto fine = corner(0.05, 1.4, 1e-4), plain = corner(0.05, 1.4, 0.05);
+  EXPECT_TRUE(fine.ok()) << fine.num_acceleration << " acceleration flags, max ratio " << fine.max_acceleration_ratio;
+  EXPECT_LT(fine.max_acceleration_ratio, 0.05);
+  EXPECT_NEAR(fine.max_speed_ratio, plain.max_speed_ratio, 0.01);
+  ReachabilityOptions<double> raw;
+  raw.control_period_s = 0;  // every segment on its own: the old reading
+  {
+    std::vector<Isometry3<double>> XF;
+    std::vector<double> t;
+    Vec3<double> p = Vec3<double>::Zero();
+    double time = 0;
+    for (int i = 0; i < 40; ++i) {
+      const Vec3<double> d = i < 20 ? Vec3<double>(1, 0, 0) : Vec3<double>(0, 1, 0);
+      p += 1e-4 * d;
+      time += 1e-4 / 1.4;
+      Isometry3<double> X = X0;
+      X.translation() += p;
+      XF.push_back(X);
+      t.push_back(time);
+    }
+    EXPECT_GT(check_reachability<UrModel<double>>(robot, XF, t, raw).num_acceleration, 0u);
+    EXPECT_EQ(check_reachability<UrModel<double>>(robot, XF, t).num_acceleration, 0u);
+  }
+  EXPECT_TRUE(plain.ok());
+  EXPECT_FALSE(corner(0.05, 3000.0, 1e-4).ok());
+}

@@ -43,6 +43,25 @@ check simulate 0 "$exe" simulate --plan "$work/plan" --resolution 0.08 --json
 expect_text simulate '"neighbour_intersection_mm3"'
 check evaluate 0 "$exe" evaluate --design "$work/plan/design.stl" --prepared "$work/plan/simulated.stl"
 expect_text evaluate "Root mean square error"
+# A preparation designed on the bundled real molar FDI 36 between its neighbours, then planned.
+real="$data/real/sjtu-case0-lower-molar36"
+check design 0 "$exe" design --unprepared "$real/Ref_Mesh_Tag=0_FDI=36.obj" \
+  --neighbours "$real/Ref_Mesh_Tag=0_FDI=35.obj,$real/Ref_Mesh_Tag=0_FDI=37.obj" --tooth molar --out "$work/design" --json
+expect_text design '"insertion_axis"'
+expect_text design '"offset_from_neighbours_chord_mm"'
+for f in prepared.stl unprepared.stl neighbours.stl scan.stl design.json; do
+  [ -s "$work/design/$f" ] || { echo "FAIL design: $f missing"; fail=1; }
+done
+check design_missing 1 "$exe" design --unprepared "$work/nope.obj" --out "$work/x"
+expect_text design_missing "nope.obj"
+check design_three_neighbours 1 "$exe" design --unprepared "$real/Ref_Mesh_Tag=0_FDI=36.obj" \
+  --neighbours "$real/Ref_Mesh_Tag=0_FDI=35.obj,$real/Ref_Mesh_Tag=0_FDI=37.obj,$real/Ref_Mesh_Tag=0_FDI=35.obj" --out "$work/x"
+expect_text design_three_neighbours "at most two"
+check design_open_prep 1 "$exe" design --unprepared "$work/case/prepared.stl" --out "$work/x"
+outward=$(python3 -c "import json,sys; print(','.join(str(v) for v in json.load(open(sys.argv[1]))['outward']['direction']))" "$work/design/design.json")
+check plan_real 0 "$exe" plan --prep "$work/design/prepared.stl" --scan "$work/design/scan.stl" --original "$work/design/unprepared.stl" \
+  --neighbours "$work/design/neighbours.stl" --tooth molar --outward "$outward" --out "$work/plan_real"
+expect_text plan_real "every pose reachable"
 check simulate_not_a_plan 1 "$exe" simulate --plan "$work/case"
 expect_text simulate_not_a_plan "toolpath.json"
 

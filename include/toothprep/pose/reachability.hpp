@@ -39,6 +39,11 @@ struct ReachabilityOptions {
   S speed_fraction = S(1);               ///< allowed fraction of each joint's maximum speed
   S acceleration_fraction = S(1);        ///< allowed fraction of each joint's maximum acceleration
   S max_joint_step_rad = S(0.25);        ///< larger change between consecutive poses = discontinuity
+  /// Joint speeds and accelerations are differences over at least this long (the UR e-Series control
+  /// cycle): the controller cannot follow sub-cycle segments one by one, so a planner's 0.1 µm steps
+  /// around a concave corner must not read as a 10⁴ mm/s² spike. Segments longer than a cycle are
+  /// differenced exactly as before. 0 = every segment on its own.
+  S control_period_s = S(0.002);
   std::optional<int> start_branch;       ///< force the starting solution index (UR: IkBranch::id())
   std::optional<JointVector<S>> q_start; ///< current robot configuration: start nearest to it
   int wrist_joint = 4;                   ///< index of the joint whose sine measures the wrist singularity
@@ -205,18 +210,29 @@ ReachabilityReport<typename R::Scalar> check_reachability(
   const JointLimits<S> lim = joint_limits(robot);
   auto& P = rep.poses;
   const std::size_t n = P.size();
-  for (std::size_t i = 1; i < n; ++i) {
-    const S dt = time_s[i] - time_s[i - 1];
-    const JointVector<S> dq = P[i].q - P[i - 1].q;
+  // qd[i]: backward difference from the latest pose at least one control period before i (or i − 1
+  // when that segment is longer). A jump in zero time stays infinite speed.
+  const S h = std::max(S(0), opt.control_period_s);
+  std::vector<S> t_qd(n, S(0));  // time at which qd[i] applies: the middle of its window
+  for (std::size_t i = 1, j = 0; i < n; ++i) {
+    while (j + 1 < i && time_s[i] - time_s[j + 1] >= h) ++j;
+    const std::size_t a = std::min(j, i - 1);
+    const S dt = time_s[i] - time_s[a];
+    const JointVector<S> dq = P[i].q - P[a].q;
     if (dt > 0) {
       P[i].qd = dq / dt;
-    } else if (dq.cwiseAbs().maxCoeff() > 0) {
+    } else if ((P[i].q - P[i - 1].q).cwiseAbs().maxCoeff() > 0) {
       P[i].qd.setConstant(std::numeric_limits<S>::infinity());
     }
+    t_qd[i] = (time_s[i] + time_s[a]) / 2;
   }
-  for (std::size_t i = 1; i + 1 < n; ++i) {
-    const S dt = (time_s[i + 1] - time_s[i - 1]) / 2;
-    if (dt > 0 && P[i + 1].qd.allFinite() && P[i].qd.allFinite()) P[i].qdd = (P[i + 1].qd - P[i].qd) / dt;
+  // qdd[i]: difference of qd between i and the first later pose whose window centre is at least a
+  // control period on (or i + 1).
+  for (std::size_t i = 1, k = 2; i + 1 < n; ++i) {
+    k = std::max(k, i + 1);
+    while (k + 1 < n && t_qd[k] - t_qd[i] < h) ++k;
+    const S dt = t_qd[k] - t_qd[i];
+    if (dt > 0 && P[k].qd.allFinite() && P[i].qd.allFinite()) P[i].qdd = (P[k].qd - P[i].qd) / dt;
   }
   for (std::size_t i = 0; i < n; ++i) {
     auto& p = P[i];
