@@ -1,11 +1,18 @@
-// Full molar plans on phantoms of increasing size (state.range(0) = resolution in µm), default
-// options (≥ 360 directions ≤ 0.05 mm apart, 0.1 mm layers, 0.1 mm occlusal step-over, 2 threads).
-// Counters: triangles, per-stage wall time (ms), the plan's total preparation time (min) and
-// per-stage machining times (s) — the quantities of the paper's Fig. 7.
+// Full molar plans on phantoms of increasing size (state.range(0) = resolution in µm; 49 µm gives
+// the issue's ≈ 200k-triangle molar: 212 542 triangles), default options (≥ 360 directions ≤ 0.05 mm
+// apart, 0.1 mm layers, 0.1 mm occlusal step-over), state.range(1) threads. Time is wall clock
+// (UseRealTime), CPU is the whole process's (MeasureProcessCPUTime: all threads). Counters:
+// triangles, per-stage wall time (ms; ms_cm is the contact-mesh part of ms_setup), contact queries
+// per stage (push / drop / overlap), the plan's total preparation time (min) and per-stage machining
+// times (s) — the quantities of the paper's Fig. 7; with TOOTHPREP_PRINT_FEED_PROFILE=1 set, the
+// feed profile over time is printed to stderr once per case.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <string>
 
 #include "toothprep/phantom/make_phantom.hpp"
 #include "toothprep/planning.hpp"
@@ -43,12 +50,17 @@ const Case& molar_case(int resolution_um) {
 void BM_PlanMolar(benchmark::State& state) {
   const Case& c = molar_case(int(state.range(0)));
   PlanOptions<double> opt;
-  opt.threads = 2;
+  opt.threads = int(state.range(1));
   PlanResult<double> res;
+  double ms[6] = {0, 0, 0, 0, 0, 0};   // per-stage wall, summed over the iterations
   for (auto _ : state) {
     res = plan_preparation(c.pc.prepared, c.in, opt);
     benchmark::DoNotOptimize(res.toolpath.points.data());
+    const auto& d = res.diagnostics;
+    const double t[6] = {d.ms_setup, d.ms_contact_mesh, d.ms_prefinishing, d.ms_axial, d.ms_occlusal, d.ms_assembly};
+    for (int i = 0; i < 6; ++i) ms[i] += t[i];
   }
+  const double it = double(std::max<benchmark::IterationCount>(1, state.iterations()));
   if (!res.ok) {
     state.SkipWithError(res.reason.c_str());
     return;
@@ -58,11 +70,12 @@ void BM_PlanMolar(benchmark::State& state) {
   state.counters["points"] = double(res.toolpath.points.size());
   state.counters["rays"] = d.rays;
   state.counters["turns"] = d.axial_turns;
-  state.counters["ms_setup"] = d.ms_setup;
-  state.counters["ms_prefin"] = d.ms_prefinishing;
-  state.counters["ms_axial"] = d.ms_axial;
-  state.counters["ms_occl"] = d.ms_occlusal;
-  state.counters["ms_asm"] = d.ms_assembly;
+  state.counters["ms_setup"] = ms[0] / it;   // per-stage means over the iterations
+  state.counters["ms_cm"] = ms[1] / it;
+  state.counters["ms_prefin"] = ms[2] / it;
+  state.counters["ms_axial"] = ms[3] / it;
+  state.counters["ms_occl"] = ms[4] / it;
+  state.counters["ms_asm"] = ms[5] / it;
   state.counters["prep_min"] = res.toolpath.total_time_s() / 60;
   state.counters["t_prefin_s"] = res.summary[Segment::prefinishing].time_s;
   state.counters["t_axial_s"] = res.summary[Segment::axial].time_s;
@@ -70,9 +83,34 @@ void BM_PlanMolar(benchmark::State& state) {
   state.counters["t_occl_s"] = res.summary[Segment::occlusal].time_s;
   state.counters["t_other_s"] = res.summary[Segment::entry].time_s + res.summary[Segment::exit].time_s + res.summary[Segment::link].time_s;
   state.counters["protect"] = d.protection_points;
+  state.counters["push_pre"] = double(d.q_prefinishing.push);
+  state.counters["ovl_pre"] = double(d.q_prefinishing.overlap);
+  state.counters["push_ax"] = double(d.q_axial.push);
+  state.counters["ovl_ax"] = double(d.q_axial.overlap);
+  state.counters["drop_occ"] = double(d.q_occlusal.drop + d.q_setup.drop + d.q_assembly.drop);
+  state.counters["clear_pre"] = double(d.q_prefinishing.proved_clear);
+  // The feed profile over time (the paper's Fig. 7), once per case, when asked for.
+  static std::map<int, bool> printed;
+  if (std::getenv("TOOTHPREP_PRINT_FEED_PROFILE") && !printed[int(state.range(0))]) {
+    printed[int(state.range(0))] = true;
+    std::fprintf(stderr, "feed profile, molar %d um (%ld triangles): total %.1f s = %.2f min\n", int(state.range(0)),
+                 long(c.pc.prepared.F.rows()), res.toolpath.total_time_s(), res.toolpath.total_time_s() / 60);
+    for (const auto& run : res.feed_profile)
+      std::fprintf(stderr, "  %-13s %.2f mm/s  %8.1f .. %8.1f s  %7.1f mm\n", std::string(to_string(run.segment)).c_str(),
+                   double(run.feed_mm_s), double(run.t_start_s), double(run.t_end_s), double(run.length_mm));
+  }
 }
 
-BENCHMARK(BM_PlanMolar)->Arg(300)->Arg(100)->Arg(52)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_PlanMolar)
+    ->ArgNames({"res_um", "threads"})
+    ->Args({300, 2})
+    ->Args({100, 2})
+    ->Args({49, 2})
+    ->Args({49, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(2.0);
 
 }  // namespace
 

@@ -178,6 +178,51 @@ TEST(PlanPreparation, DefaultDensityMolar) {
   EXPECT_NEAR(res.summary[Segment::prefinishing].feed_mm_s, 0.6, 1e-9);
 }
 
+// The plan is the same for any thread count: every parallel stage writes per-ray or per-point
+// results, and the counts are sums. Posterior and anterior (their pre-finishing differs), tilted with
+// tight contacts so that protection points occur.
+TEST(PlanPreparation, ThreadCountDoesNotChangeThePlan) {
+  for (const ToothKind kind : {ToothKind::molar, ToothKind::canine}) {
+    phantom::PhantomOptions po;
+    po.kind = kind;
+    po.resolution_mm = 0.3;
+    po.tilt_deg = 8;
+    po.interproximal_gap_mm = 0.1;
+    const auto pc = phantom::make_phantom(po);
+    const auto in = inputs_from(pc);
+    auto opt = coarse();
+    opt.threads = 1;
+    const auto ref = plan_preparation(pc.prepared, in, opt);
+    ASSERT_TRUE(ref.ok) << ref.reason;
+    for (const int threads : {2, 3, 8}) {
+      opt.threads = threads;
+      const auto res = plan_preparation(pc.prepared, in, opt);
+      const std::string what = name_of(po) + ", " + std::to_string(threads) + " threads";
+      ASSERT_TRUE(res.ok) << what;
+      ASSERT_EQ(res.toolpath.points.size(), ref.toolpath.points.size()) << what;
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < ref.toolpath.points.size(); ++i) {
+        const auto& a = ref.toolpath.points[i];
+        const auto& b = res.toolpath.points[i];
+        differ += !(a.p_T == b.p_T && a.segment == b.segment && a.layer == b.layer && a.contact == b.contact &&
+                    a.feed_mm_s == b.feed_mm_s && a.time_s == b.time_s);
+      }
+      EXPECT_EQ(differ, 0u) << what;
+      ASSERT_EQ(res.toolpath.protection_points.size(), ref.toolpath.protection_points.size()) << what;
+      for (std::size_t i = 0; i < ref.toolpath.protection_points.size(); ++i) {
+        EXPECT_EQ(res.toolpath.protection_points[i].index, ref.toolpath.protection_points[i].index) << what;
+        EXPECT_EQ(res.toolpath.protection_points[i].penetration_mm, ref.toolpath.protection_points[i].penetration_mm) << what;
+      }
+      const auto& d = res.diagnostics;
+      const auto& r = ref.diagnostics;
+      EXPECT_EQ(d.missed_push_contacts, r.missed_push_contacts) << what;
+      EXPECT_EQ(d.first_layer_max_raise_mm, r.first_layer_max_raise_mm) << what;
+      EXPECT_EQ(d.q_prefinishing.push + d.q_axial.push, r.q_prefinishing.push + r.q_axial.push) << what;
+      EXPECT_EQ(d.q_prefinishing.overlap + d.q_axial.overlap, r.q_prefinishing.overlap + r.q_axial.overlap) << what;
+    }
+  }
+}
+
 TEST(PlanPreparation, RunsTheAnalysisWhenGivenOnlyTheMeshes) {
   phantom::PhantomOptions po;
   po.kind = ToothKind::premolar;

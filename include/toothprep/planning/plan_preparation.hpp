@@ -17,13 +17,25 @@
 /// Stage order: entry → pre-finishing (top-down) → link → axial (the first layer, then bottom-up
 /// spiral turns, then the top layer) → transition → occlusal (outside-in) → exit. Every move is at
 /// most `max_step_mm` long (interpolated points are inserted).
+///
+/// Cost and threads: one contact mesh (AABB tree) of the design, built once and shared by every
+/// stage (on the calling thread, while a second thread builds the rays, the first layer and the
+/// design's polar envelope, which proves most pre-finishing points clear without a query); then
+/// every stage runs its push- and drop-cutter queries in parallel over `threads` threads, each
+/// writing per-ray or per-point results, so the plan is identical for any thread count. The queries
+/// per stage are counted in `PlanDiagnostics` (see docs/performance.md for the figures).
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
+#include <future>
 #include <optional>
 #include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "toothprep/analysis/finishing_line.hpp"
@@ -40,6 +52,7 @@
 #include "toothprep/core/tolerances.hpp"
 #include "toothprep/mesh/face_geometry.hpp"
 #include "toothprep/mesh/topology.hpp"
+#include "toothprep/planning/detail/polar_envelope.hpp"
 #include "toothprep/planning/feeds.hpp"
 #include "toothprep/planning/linking.hpp"
 #include "toothprep/planning/occlusal.hpp"
@@ -73,7 +86,7 @@ struct PlanOptions {
   S safe_clearance_mm = S(5);             ///< safe point this far above the stock's top
   S link_clearance_mm = S(0.5);           ///< links leaving the footprint pass this far above the stock
   bool drop_first_layer = true;           ///< first-layer heights by drop-cutter onto the shoulder
-  int threads = 2;                        ///< worker threads for the contact queries
+  int threads = 2;                        ///< worker threads for the contact queries (the plan is the same for any count)
   Tolerances<S> tol = Tolerances<S>::for_scalar();
 };
 
@@ -93,6 +106,14 @@ struct PlanDiagnostics {
   S first_layer_max_raise_mm = 0;         ///< largest lift of the first layer by the drop onto the shoulder
   std::vector<std::string> warnings;
   double ms_setup = 0, ms_prefinishing = 0, ms_axial = 0, ms_occlusal = 0, ms_assembly = 0, ms_total = 0;
+  double ms_contact_mesh = 0;             ///< part of ms_setup: building the contact mesh (AABB tree) of the design
+  /// Contact queries per stage (setup = the first layer's drops; occlusal includes the transition;
+  /// assembly = drops of interpolated transition and occlusal points).
+  struct Queries {
+    long long push = 0, drop = 0, overlap = 0;
+    long long proved_clear = 0;           ///< points shown free of the design by the polar envelope (no query)
+  };
+  Queries q_setup, q_prefinishing, q_axial, q_occlusal, q_assembly;
 };
 
 template <class S>
@@ -126,9 +147,12 @@ MatX3<S> to_frame(const MatX3<S>& P_S, const Isometry3<S>& X_TS) {
 
 template <class C, class S>
 PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const PlanInputs<S>& in, const PlanOptions<S>& opt,
-                               S design_top, S r_max_xy, std::chrono::steady_clock::time_point t_start) {
+                               RaySet<S> rays, const planning::detail::PolarEnvelope<S>& envelope, S design_top,
+                               S r_max_xy, double ms_contact_mesh,
+                               std::chrono::steady_clock::time_point t_start) {
   PlanResult<S> res;
   auto& dg = res.diagnostics;
+  dg.ms_contact_mesh = ms_contact_mesh;
   const auto fail = [&](std::string why) {
     res.ok = false;
     res.reason = std::move(why);
@@ -136,12 +160,10 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
     return res;
   };
   const Isometry3<S> X_TS = in.X_ST.inverse();
-  const S r = S(opt.cutter.radius_mm);
   res.design_top_z_T = design_top;
   res.stock_top_z_T = in.stock_top_z_T ? std::max(*in.stock_top_z_T, design_top) : design_top;
-  const MatX3<S> fl_T = to_frame(in.finishing_line_S, X_TS);
   auto t0 = std::chrono::steady_clock::now();
-  res.rays = make_ray_set(fl_T, r, opt.rays);
+  res.rays = std::move(rays);
   const RaySet<S>& rs = res.rays;
   dg.offset_pieces = rs.offset_pieces;
   if (!rs.ok) return fail(rs.reason);
@@ -153,16 +175,30 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
     dg.warnings.push_back("the first layer split into " + std::to_string(rs.offset_pieces) + " pieces; the largest is kept");
   const S r_out = r_max_xy + S(cutter.max_radius()) + S(1);
   const Tolerances<S> tol = opt.tol;
+  // The contact queries, counted (relaxed atomics: the counts are sums, the same for any thread count).
+  std::atomic<long long> n_push{0}, n_drop{0}, n_overlap{0}, n_clear{0};
   auto push = [&](const Vec2<S>& from, const Vec2<S>& to, S z) -> std::optional<S> {
+    n_push.fetch_add(1, std::memory_order_relaxed);
     const auto c = push_cutter(cutter, cm, from, to, z, tol);
     if (!c) return std::nullopt;
     return c->lambda;
   };
-  auto overlap = [&](const Vec3<S>& cl) -> S { return cutter_overlap_depth(cutter, cm, cl, tol); };
+  auto overlap = [&](const Vec3<S>& cl) -> S {
+    n_overlap.fetch_add(1, std::memory_order_relaxed);
+    return cutter_overlap_depth(cutter, cm, cl, tol);
+  };
   auto drop = [&](const Vec2<S>& xy) -> std::optional<S> {
+    n_drop.fetch_add(1, std::memory_order_relaxed);
     const auto c = drop_cutter(cutter, cm, xy, tol);
     if (!c) return std::nullopt;
     return c->cl.z();
+  };
+  typename PlanDiagnostics<S>::Queries q_before{};
+  auto take_queries = [&](typename PlanDiagnostics<S>::Queries& q) {
+    const typename PlanDiagnostics<S>::Queries now{n_push.load(), n_drop.load(), n_overlap.load(), n_clear.load()};
+    q = {now.push - q_before.push, now.drop - q_before.drop, now.overlap - q_before.overlap,
+         now.proved_clear - q_before.proved_clear};
+    q_before = now;
   };
   // Top heights per ray.
   std::vector<S> z_top(std::size_t(N), design_top);
@@ -178,19 +214,21 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
     }
   }
   for (int j = 0; j < N; ++j) z_top[std::size_t(j)] = std::max(z_top[std::size_t(j)], rs.fl_at_ray(j, 2));
-  // First layer heights: dropped onto the shoulder.
+  // First layer heights: dropped onto the shoulder (in parallel; the largest raise is taken after).
   std::vector<S> z_first(static_cast<std::size_t>(N));
-  for (int j = 0; j < N; ++j) {
-    S z = rs.fl_at_ray(j, 2);
-    if (opt.drop_first_layer) {
-      const auto zd = drop(Vec2<S>(rs.first_layer(j, 0), rs.first_layer(j, 1)));
-      if (zd) {
-        dg.first_layer_max_raise_mm = std::max(dg.first_layer_max_raise_mm, *zd - z);
-        z = *zd;
+  for (int j = 0; j < N; ++j) z_first[std::size_t(j)] = rs.fl_at_ray(j, 2);
+  if (opt.drop_first_layer) {
+    run_parallel(N, opt.threads, [&](int j0, int j1) {
+      for (int j = j0; j < j1; ++j) {
+        const auto zd = drop(Vec2<S>(rs.first_layer(j, 0), rs.first_layer(j, 1)));
+        if (zd) z_first[std::size_t(j)] = *zd;
       }
-    }
-    z_first[std::size_t(j)] = z;
+    });
+    for (int j = 0; j < N; ++j)
+      if (z_first[std::size_t(j)] != rs.fl_at_ray(j, 2))
+        dg.first_layer_max_raise_mm = std::max(dg.first_layer_max_raise_mm, z_first[std::size_t(j)] - rs.fl_at_ray(j, 2));
   }
+  take_queries(dg.q_setup);
   dg.ms_setup = ms_since(t_start);
   // Pre-finishing.
   t0 = std::chrono::steady_clock::now();
@@ -198,11 +236,18 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
   if (opt.prefinish) {
     PrefinishingOptions<S> po = opt.prefinishing;
     po.threads = opt.threads;
-    pre = plan_prefinishing(in.tooth, rs, res.stock_top_z_T, r_out, push, overlap, po);
+    const S R = S(cutter.max_radius());
+    auto clear = [&](const Vec3<S>& cl) {
+      const bool c = envelope.disc_clear(Vec2<S>(cl.x(), cl.y()), cl.z(), R);
+      if (c) n_clear.fetch_add(1, std::memory_order_relaxed);
+      return c;
+    };
+    pre = plan_prefinishing(in.tooth, rs, res.stock_top_z_T, r_out, push, overlap, clear, po);
     if (!pre.ok) dg.warnings.push_back(pre.reason);
     dg.prefinishing_layers = pre.layers;
     dg.prefinishing_runs = int(pre.runs.size());
   }
+  take_queries(dg.q_prefinishing);
   dg.ms_prefinishing = ms_since(t0);
   // Axial layers.
   t0 = std::chrono::steady_clock::now();
@@ -214,6 +259,7 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
   dg.axial_turns = ax.turns;
   dg.axial_max_height_step_mm = ax.max_height_step_mm;
   dg.missed_push_contacts = ax.missed_contacts;
+  take_queries(dg.q_axial);
   dg.ms_axial = ms_since(t0);
   // Occlusal.
   t0 = std::chrono::steady_clock::now();
@@ -230,6 +276,7 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
     dg.missed_drops = occ.missed_drops;
     dg.clamped_occlusal_points = occ.clamped_points;
   }
+  take_queries(dg.q_occlusal);
   dg.ms_occlusal = ms_since(t0);
   // Assembly.
   t0 = std::chrono::steady_clock::now();
@@ -279,6 +326,7 @@ PlanResult<S> plan_with_cutter(const C& cutter, const ContactMesh<S>& cm, const 
   for (const auto& p : tp.protection_points) dg.max_penetration_mm = std::max(dg.max_penetration_mm, p.penetration_mm);
   if (dg.missed_push_contacts > 0)
     dg.warnings.push_back(std::to_string(dg.missed_push_contacts) + " axial pushes found no design (kept on the layer beneath)");
+  take_queries(dg.q_assembly);
   dg.ms_assembly = ms_since(t0);
   dg.ms_total = ms_since(t_start);
   res.ok = true;
@@ -305,7 +353,30 @@ PlanResult<S> plan_preparation(const M& prepared_S, const PlanInputs<S>& in, con
     return r;
   }
   const Isometry3<S> X_TS = in.X_ST.inverse();
-  const ContactMesh<S> cm(prepared_S, X_TS);
+  // The contact mesh (the one expensive part of the setup, shared by every stage) is built on this
+  // thread while a second one builds the rays and the first layer, which need only the finishing
+  // line, and the polar envelope that spares pre-finishing most of its queries. (This way round:
+  // the mesh's large allocations stay in the calling thread's heap, which a repeated caller has
+  // already paged in.)
+  using Envelope = planning::detail::PolarEnvelope<S>;
+  const auto make_rays = [&] {
+    return make_ray_set(planning::detail::to_frame(in.finishing_line_S, X_TS), S(opt.cutter.radius_mm), opt.rays);
+  };
+  const auto make_envelope = [&] {
+    return opt.prefinish ? Envelope(prepared_S, X_TS, opt.rays.centre, S(opt.cutter.flute_length_mm)) : Envelope();
+  };
+  std::future<std::pair<RaySet<S>, Envelope>> side;
+  if (opt.threads > 1) {
+    try {
+      side = std::async(std::launch::async, [&] { return std::pair<RaySet<S>, Envelope>(make_rays(), make_envelope()); });
+    } catch (const std::system_error&) {   // no thread to be had: do the side work here, after the mesh
+    }
+  }
+  const auto t_cm = std::chrono::steady_clock::now();
+  const ContactMesh<S> cm(prepared_S, X_TS);   // if this throws, the future's destructor waits for the side work
+  const double ms_cm = planning::detail::ms_since(t_cm);
+  std::pair<RaySet<S>, Envelope> side_work = side.valid() ? side.get() : std::pair<RaySet<S>, Envelope>(make_rays(), make_envelope());
+  const Envelope& envelope = side_work.second;
   S top = -std::numeric_limits<S>::infinity(), rxy = 0;
   for (const auto& f : cm.faces())
     for (const Vec3<S>* v : {&f.a, &f.b, &f.c}) {
@@ -313,7 +384,7 @@ PlanResult<S> plan_preparation(const M& prepared_S, const PlanInputs<S>& in, con
       rxy = std::max(rxy, v->template head<2>().norm());
     }
   return visit_cutter<S>(opt.cutter, [&](const auto& cutter) {
-    return planning::detail::plan_with_cutter(cutter, cm, in, opt, top, rxy, t_start);
+    return planning::detail::plan_with_cutter(cutter, cm, in, opt, std::move(side_work.first), envelope, top, rxy, ms_cm, t_start);
   });
 }
 

@@ -16,9 +16,17 @@
 /// line. Where the design comes closer to the axis' outside than the first layer allows (the cutter
 /// at ρ_first would cut the design), the point is kept and recorded with its penetration, as in the
 /// axial stage.
+///
+/// Cost: points an optional clearance proof shows free of the design need no query; the others one
+/// push-cutter query each (shared by the anterior passes on the same ray and lift); the far dearer
+/// overlap-depth query runs only where that push touches the design before the point (see
+/// `planning::detail::depth_given_contact`), so the penetrations are exactly those an overlap query
+/// at every point would give. Points are measured in parallel; the plan is the same for any thread
+/// count.
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -40,7 +48,7 @@ struct PrefinishingOptions {
   S allowance_step_mm = S(0.2);      ///< stock allowance step between those passes
   S proximal_half_angle_rad = S(std::numbers::pi / 4);   ///< half width of the proximal sectors about ±x
   S protection_tolerance_mm = S(1e-6);
-  int threads = 1;
+  int threads = 1;                   ///< worker threads for the queries (the functors must be thread-safe)
 };
 
 template <class S>
@@ -70,16 +78,42 @@ std::vector<int> sector_rays(const RaySet<S>& rs, double centre, double half) {
   return out;
 }
 
+/// Depth of the design inside the cutter at `cl` (radius ρ on a ray, tip height z), given the
+/// contact radius ρ_c of a push along that ray at that height from a start clear of the design
+/// (nullopt: no contact). The push reaches every point of the design it would overlap at ρ before
+/// reaching ρ, so where it first touches at ρ_c ≤ ρ (or never) nothing lies inside the cutter at ρ
+/// and the depth is 0 without an overlap query; otherwise `overlap(cl)` measures it.
+template <class S, class Overlap>
+S depth_given_contact(const std::optional<S>& rho_c, S rho, const Vec3<S>& cl, Overlap& overlap) {
+  if (!rho_c || *rho_c <= rho) return S(0);
+  return overlap(cl);
+}
+
+/// `depth_given_contact` with the push (from radius `r_out` on ray j toward the centre at height z) done here.
+template <class S, class Push, class Overlap>
+S depth_on_ray(const RaySet<S>& rs, int j, S rho, S z, S r_out, Push& push, Overlap& overlap) {
+  const Vec2<S> d = rs.dir(static_cast<std::size_t>(j));
+  const auto lam = push(Vec2<S>(rs.centre + r_out * d), rs.centre, z);
+  const std::optional<S> rho_c = lam ? std::optional<S>(r_out * (S(1) - *lam)) : std::nullopt;
+  const Vec2<S> xy = rs.centre + rho * d;
+  return depth_given_contact(rho_c, rho, Vec3<S>(xy.x(), xy.y(), z), overlap);
+}
+
 }  // namespace planning::detail
 
 /// Plans the pre-finishing stage for `tooth` on the rays `rs`. `stock_top_z` is the top of the stock
 /// (tooth frame). `push(from_xy, to_xy, z)` is the push-cutter query of `plan_axial_layers` (anterior
-/// allowance passes), `r_out` the push start radius, `overlap(cl)` the depth of the design inside
-/// the cutter at cl (protection points). Returns ok = false with a reason when there is no stock
-/// above the finishing line.
-template <class S, class Push, class Overlap>
+/// allowance passes and the proof that a point is clear), `r_out` the push start radius (the cutter
+/// must be clear of the design there, e.g. outside its bounding circle by the cutter radius),
+/// `overlap(cl)` the depth of the design inside the cutter at cl (protection points). Both must be
+/// safe to call from `opt.threads` threads at once. Returns ok = false with a reason when there is
+/// no stock above the finishing line.
+/// `clear(cl)` (optional) returns true only when the design certainly lies nowhere inside the cutter
+/// at cl (e.g. from a conservative envelope); such points need no query at all.
+template <class S, class Push, class Overlap, class Clear>
+  requires std::predicate<Clear&, const Vec3<S>&>
 PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S stock_top_z, S r_out, Push&& push,
-                                      Overlap&& overlap, const PrefinishingOptions<S>& opt = {}) {
+                                      Overlap&& overlap, Clear&& clear, const PrefinishingOptions<S>& opt = {}) {
   PrefinishingPlan<S> out;
   const int N = int(rs.size());
   if (N < 3) {
@@ -98,85 +132,121 @@ PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S st
   // Lifts from H − depth... down to one layer above the finishing line: h_p = H (P − p) / (P + 1).
   std::vector<S> lift(static_cast<std::size_t>(P));
   for (int p = 0; p < P; ++p) lift[std::size_t(p)] = H * S(P - p) / S(P + 1);
+  const Vec2<S> c = rs.centre;
+  auto dir = [&](int j) { return rs.dir(static_cast<std::size_t>(j)); };
   // Contact radius (nullopt = no design on the ray at that height).
   auto rho_contact = [&](int j, S z) -> std::optional<S> {
-    const auto lam = push(rs.centre + r_out * rs.dir(static_cast<std::size_t>(j)), rs.centre, z);
+    const auto lam = push(c + r_out * dir(j), c, z);
     if (!lam) return std::nullopt;
     return r_out * (S(1) - *lam);
   };
-  auto point_on = [&](int j, S rho, S z, int layer) {
-    PlannedPoint<S> q;
-    const Vec2<S> xy = rs.centre + rho * rs.dir(static_cast<std::size_t>(j));
-    q.p = Vec3<S>(xy.x(), xy.y(), z);
-    q.layer = layer;
-    const S pen = overlap(q.p);
-    if (pen > opt.protection_tolerance_mm) q.penetration_mm = pen;
-    return q;
+  // Points are planned first (positions only, with the push on their ray at their height when it is
+  // already known), then their penetrations are measured in parallel: see
+  // planning::detail::depth_on_ray for why a push settles most of them without an overlap query.
+  struct Pending {
+    int ray = 0, layer = 0;
+    S rho = 0, z = 0;
+    bool pushed = false;
+    std::optional<S> rho_c;
   };
+  std::vector<std::vector<Pending>> pending;
   if (is_posterior(tooth)) {
     std::vector<MatX3<S>> layers(std::size_t(P), rs.first_layer);
     for (int p = 0; p < P; ++p)
       for (int j = 0; j < N; ++j) layers[std::size_t(p)](j, 2) = rs.fl_at_ray(j, 2) + lift[std::size_t(p)];
     const auto sp = spiral_join_layers(layers);
-    std::vector<PlannedPoint<S>> run(sp.size());
-    auto work = [&](std::size_t a, std::size_t b) {
-      for (std::size_t i = a; i < b; ++i)
-        run[i] = point_on(sp[i].ray, rs.rho_first[std::size_t(sp[i].ray)], sp[i].p.z(), sp[i].layer);
-    };
-    const int T = std::max(1, std::min<int>(opt.threads, int(sp.size() / 64) + 1));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < T; ++t) pool.emplace_back(work, sp.size() * std::size_t(t) / std::size_t(T), sp.size() * std::size_t(t + 1) / std::size_t(T));
-    work(0, sp.size() / std::size_t(T));
-    for (auto& th : pool) th.join();
-    out.runs.push_back(std::move(run));
+    std::vector<Pending> run(sp.size());
+    for (std::size_t i = 0; i < sp.size(); ++i)
+      run[i] = Pending{sp[i].ray, sp[i].layer, rs.rho_first[std::size_t(sp[i].ray)], sp[i].p.z(), false, std::nullopt};
+    pending.push_back(std::move(run));
   } else {
     const double half = double(opt.proximal_half_angle_rad);
     const double pi = std::numbers::pi;
+    auto on_lift = [&](int j, S rho, int p) {
+      return Pending{j, p, rho, rs.fl_at_ray(j, 2) + lift[std::size_t(p)], false, std::nullopt};
+    };
     // Proximal sectors (mesial +x, distal −x): lifted first layer, zig-zag, top-down.
     for (double centre : {0.0, pi}) {
       const auto rays = planning::detail::sector_rays(rs, centre, half);
       if (rays.empty()) continue;
-      std::vector<PlannedPoint<S>> run;
+      std::vector<Pending> run;
+      run.reserve(std::size_t(P) * rays.size());
       for (int p = 0; p < P; ++p)
         for (std::size_t k = 0; k < rays.size(); ++k) {
           const int j = rays[p % 2 ? rays.size() - 1 - k : k];
-          run.push_back(point_on(j, rs.rho_first[std::size_t(j)], rs.fl_at_ray(j, 2) + lift[std::size_t(p)], p));
+          run.push_back(on_lift(j, rs.rho_first[std::size_t(j)], p));
         }
-      out.runs.push_back(std::move(run));
+      pending.push_back(std::move(run));
     }
     // Labial (+y) and lingual (−y): outside-in passes with decreasing allowance. Between two lifts
     // on the sector's end ray the cutter steps outward first, then down (or down first, then
-    // inward), never diagonally through the design's profile.
+    // inward), never diagonally through the design's profile. The contact radius on each ray and
+    // lift is pushed once (in parallel) and shared by all passes.
     for (double centre : {pi / 2, 3 * pi / 2}) {
       const auto rays = planning::detail::sector_rays(rs, centre, pi / 2 - half);
       if (rays.empty()) continue;
+      const std::size_t nr = rays.size();
+      std::vector<std::optional<S>> rc(std::size_t(P) * nr);
+      planning::detail::run_parallel(int(rc.size()), opt.threads, [&](int a, int b) {
+        for (int i = a; i < b; ++i) {
+          const int p = i / int(nr), j = rays[std::size_t(i) % nr];
+          rc[std::size_t(i)] = rho_contact(j, rs.fl_at_ray(j, 2) + lift[std::size_t(p)]);
+        }
+      });
       for (int i = 0; i < opt.anterior_passes; ++i) {
         const S allowance = S(opt.anterior_passes - i) * opt.allowance_step_mm;
-        std::vector<PlannedPoint<S>> run;
+        std::vector<Pending> run;
         for (int p = 0; p < P; ++p)
-          for (std::size_t k = 0; k < rays.size(); ++k) {
-            const int j = rays[p % 2 ? rays.size() - 1 - k : k];
-            const S z = rs.fl_at_ray(j, 2) + lift[std::size_t(p)];
+          for (std::size_t k = 0; k < nr; ++k) {
+            const std::size_t kk = p % 2 ? nr - 1 - k : k;
+            const int j = rays[kk];
+            const auto& rcj = rc[std::size_t(p) * nr + kk];
             const S r0 = rs.rho_first[std::size_t(j)];
-            const auto rc = rho_contact(j, z);
-            const S rho = rc ? std::min(r0, *rc + allowance) : r0;
+            const S rho = rcj ? std::min(r0, *rcj + allowance) : r0;
+            Pending q = on_lift(j, rho, p);
+            q.pushed = true;
+            q.rho_c = rcj;
             if (k == 0 && !run.empty()) {
-              const Vec2<S> prev = run.back().p.template head<2>() - rs.centre;
+              const Vec2<S> prev = (c + run.back().rho * dir(run.back().ray)) - c;
               const S rho_prev = prev.norm();
-              if (rho > rho_prev) run.push_back(point_on(j, rho, run.back().p.z(), p));
-              else run.push_back(point_on(j, rho_prev, z, p));
+              if (rho > rho_prev) run.push_back(Pending{j, p, rho, run.back().z, false, std::nullopt});
+              else run.push_back(Pending{j, p, rho_prev, q.z, true, rcj});
             }
-            run.push_back(point_on(j, rho, z, p));
+            run.push_back(q);
           }
-        out.runs.push_back(std::move(run));
+        pending.push_back(std::move(run));
       }
     }
+  }
+  for (auto& run : pending) {
+    std::vector<PlannedPoint<S>> done(run.size());
+    planning::detail::run_parallel(int(run.size()), opt.threads, [&](int a, int b) {
+      for (int i = a; i < b; ++i) {
+        const Pending& q = run[std::size_t(i)];
+        PlannedPoint<S>& d = done[std::size_t(i)];
+        const Vec2<S> xy = c + q.rho * dir(q.ray);
+        d.p = Vec3<S>(xy.x(), xy.y(), q.z);
+        d.layer = q.layer;
+        const S pen = clear(d.p) ? S(0)
+                      : q.pushed ? planning::detail::depth_given_contact(q.rho_c, q.rho, d.p, overlap)
+                                 : planning::detail::depth_on_ray(rs, q.ray, q.rho, q.z, r_out, push, overlap);
+        if (pen > opt.protection_tolerance_mm) d.penetration_mm = pen;
+      }
+    });
+    out.runs.push_back(std::move(done));
   }
   for (const auto& run : out.runs)
     for (const auto& q : run) out.protection_points += q.penetration_mm > 0;
   out.ok = !out.runs.empty();
   if (!out.ok) out.reason = "pre-finishing: no rays in any sector";
   return out;
+}
+
+/// `plan_prefinishing` without a clearance proof (every point is settled by its push).
+template <class S, class Push, class Overlap>
+PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S stock_top_z, S r_out, Push&& push,
+                                      Overlap&& overlap, const PrefinishingOptions<S>& opt = {}) {
+  return plan_prefinishing(tooth, rs, stock_top_z, r_out, push, overlap, [](const Vec3<S>&) { return false; }, opt);
 }
 
 }  // namespace toothprep
