@@ -1,6 +1,7 @@
 // Designs a full-crown preparation on the real lower first molar (FDI 36) shipped in tests/data/real,
-// writes the prepared tooth to prepared.stl (scan frame, mm) and prints the design report.
-// Usage: example_design_real_molar [unprepared.obj|stl|ply] [out.stl]
+// between its neighbours 35 and 37 (the margin is lowered where they overhang the footprint), writes
+// the prepared tooth to prepared.stl (scan frame, mm) and prints the design report.
+// Usage: example_design_real_molar [unprepared.obj|stl|ply [mesial distal]] [out.stl]
 #include <cstdio>
 #include <string>
 
@@ -14,11 +15,16 @@
 
 int main(int argc, char** argv) {
   namespace tp = toothprep;
-  const std::string in = argc > 1 ? argv[1] : std::string(TOOTHPREP_EXAMPLE_DATA) + "/real/sjtu-case0-lower-molar36/Ref_Mesh_Tag=0_FDI=36.obj";
-  const std::string out = argc > 2 ? argv[2] : "prepared.stl";
+  const std::string dir = std::string(TOOTHPREP_EXAMPLE_DATA) + "/real/sjtu-case0-lower-molar36/Ref_Mesh_Tag=0_FDI=";
+  const std::string in = argc > 1 ? argv[1] : dir + "36.obj";
+  const std::string mesial = argc > 3 ? argv[2] : argc > 1 ? "" : dir + "35.obj";
+  const std::string distal = argc > 3 ? argv[3] : argc > 1 ? "" : dir + "37.obj";
+  const std::string out = argc == 3 ? argv[2] : argc > 4 ? argv[4] : "prepared.stl";
   try {
     const auto U = tp::read_mesh(in);
-    const auto d = tp::design_crown_preparation(U, tp::CrownDesignOptions<double>{});
+    tp::CrownDesignOptions<double> o;
+    if (!mesial.empty()) o.neighbours_S = {tp::read_mesh(mesial), tp::read_mesh(distal)};
+    const auto d = tp::design_crown_preparation(U, o);
     if (!d.ok) {
       std::fprintf(stderr, "no design: %s\n", d.reason.c_str());
       return 3;
@@ -34,6 +40,7 @@ int main(int argc, char** argv) {
     std::printf("shoulder width     min %.3f mean %.3f max %.3f mm, max tilt %.1f deg\n", r.min_shoulder_width_mm, r.mean_shoulder_width_mm,
                 r.max_shoulder_width_mm, r.max_shoulder_tilt_rad * 180 / 3.141592653589793);
     std::printf("undercut area      %.4f mm2; stump radius min %.3f mm; outside vertices %d\n", r.undercut_area_mm2, r.min_stump_radius_mm, r.outside_vertices);
+    if (!o.neighbours_S.empty()) std::printf("neighbour clearance %.3f mm (margin lowered by up to %.3f mm)\n", r.min_neighbour_clearance_mm, r.max_margin_lowering_mm);
     for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
