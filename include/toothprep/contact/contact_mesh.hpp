@@ -8,6 +8,7 @@
 /// are stored in the AABB tree's leaf order, so a traversal reads contiguous memory.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -97,6 +98,19 @@ class ContactMesh {
       n = len > S(0) && std::isfinite(len) ? Vec3<S>(n / len) : Vec3<S>::Zero();
       faces_[i] = Face{t.a, t.b, t.c, n, f, own[static_cast<std::size_t>(f)]};
     }
+    // Each face's own box, in the tree's node format (float, rounded outwards): the walk applies the
+    // query's node bound to it before touching the 104-byte face, and most visited faces end there.
+    boxes_.resize(nf);
+    for (std::size_t i = 0; i < nf; ++i) {
+      const Face& f = faces_[i];
+      auto& b = boxes_[i];
+      for (int k = 0; k < 3; ++k) {
+        b.lo[static_cast<std::size_t>(k)] = round_down(std::min({f.a[k], f.b[k], f.c[k]}));
+        b.hi[static_cast<std::size_t>(k)] = round_up(std::max({f.a[k], f.b[k], f.c[k]}));
+      }
+      b.first = static_cast<std::int32_t>(i);
+      b.count = 1;
+    }
     by_id_.resize(nf);
     for (std::size_t i = 0; i < nf; ++i) by_id_[static_cast<std::size_t>(faces_[i].id)] = static_cast<int>(i);
     num_edges_ = topo.edges.size();
@@ -106,6 +120,8 @@ class ContactMesh {
   const AabbTree<S>& tree() const { return tree_; }
   /// Faces in leaf order (`face(i)` matches `tree().triangle(i)`).
   const std::vector<Face>& faces() const { return faces_; }
+  /// Each face's bounding box (leaf order), as a one-face tree node: float, rounded outwards.
+  const std::vector<typename AabbTree<S>::Node>& face_boxes() const { return boxes_; }
   /// Leaf position of an original face id.
   int position_of(int face_id) const { return by_id_[static_cast<std::size_t>(face_id)]; }
   std::size_t num_faces() const { return faces_.size(); }
@@ -115,6 +131,18 @@ class ContactMesh {
  private:
   AabbTree<S> tree_;
   std::vector<Face> faces_;
+  std::vector<typename AabbTree<S>::Node> boxes_;
+
+  static float round_down(S x) {
+    float f = static_cast<float>(x);
+    if (static_cast<S>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    return f;
+  }
+  static float round_up(S x) {
+    float f = static_cast<float>(x);
+    if (static_cast<S>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
+  }
   std::vector<int> by_id_;
   std::size_t num_edges_ = 0, num_vertices_ = 0;
 

@@ -286,7 +286,7 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
     const S ey = std::max(S(0), std::max(n.lo[1] - xy.y(), xy.y() - n.hi[1]));
     return ex * ex + ey * ey > reach2 ? inf : -n.hi[2] - pad;
   };
-  const auto best = detail::walk_faces(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); });
+  const auto best = detail::walk_faces(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); }, true);
   return detail::make_drop_contact(best, xy);
 }
 
