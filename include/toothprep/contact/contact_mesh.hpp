@@ -105,8 +105,8 @@ class ContactMesh {
       const Face& f = faces_[i];
       auto& b = boxes_[i];
       for (int k = 0; k < 3; ++k) {
-        b.lo[static_cast<std::size_t>(k)] = round_down(std::min({f.a[k], f.b[k], f.c[k]}));
-        b.hi[static_cast<std::size_t>(k)] = round_up(std::max({f.a[k], f.b[k], f.c[k]}));
+        b.lo[static_cast<std::size_t>(k)] = detail::float_below(std::min({f.a[k], f.b[k], f.c[k]}));
+        b.hi[static_cast<std::size_t>(k)] = detail::float_above(std::max({f.a[k], f.b[k], f.c[k]}));
       }
       b.first = static_cast<std::int32_t>(i);
       b.count = 1;
@@ -133,16 +133,7 @@ class ContactMesh {
   std::vector<Face> faces_;
   std::vector<typename AabbTree<S>::Node> boxes_;
 
-  static float round_down(S x) {
-    float f = static_cast<float>(x);
-    if (static_cast<S>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-    return f;
-  }
-  static float round_up(S x) {
-    float f = static_cast<float>(x);
-    if (static_cast<S>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-    return f;
-  }
+
   std::vector<int> by_id_;
   std::size_t num_edges_ = 0, num_vertices_ = 0;
 

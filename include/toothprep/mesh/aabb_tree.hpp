@@ -57,6 +57,21 @@ struct RayHit {
 
 namespace detail {
 
+/// The largest float ≤ x and the smallest float ≥ x: boxes stored in float stay supersets of what
+/// they bound (node boxes here, face boxes in ContactMesh).
+template <class S>
+inline float float_below(S x) {
+  float f = static_cast<float>(x);
+  if (static_cast<S>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+template <class S>
+inline float float_above(S x) {
+  float f = static_cast<float>(x);
+  if (static_cast<S>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
 /// Ericson's closest point on triangle abc to p (Real-Time Collision Detection, §5.1.5).
 /// Degenerate triangles (collinear or coincident vertices) are handled: the result is a closest point
 /// of their edges.
@@ -405,16 +420,8 @@ class AabbTree {
   std::vector<std::int8_t> axis_;  // split axis per internal node (for ray ordering)
   Box bounds_;                     // exact (S) box of all triangles; node boxes are float, rounded out
 
-  static float round_down(S x) {
-    float f = static_cast<float>(x);
-    if (static_cast<S>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-    return f;
-  }
-  static float round_up(S x) {
-    float f = static_cast<float>(x);
-    if (static_cast<S>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-    return f;
-  }
+  static float round_down(S x) { return detail::float_below(x); }
+  static float round_up(S x) { return detail::float_above(x); }
 
   template <class T>
   static bool overlaps(const std::array<T, 3>& lo, const std::array<T, 3>& hi, const Box& b) {
