@@ -69,7 +69,7 @@ Action add_demo(CLI::App& app, Context& ctx) {
       PlanJob rj;
       rj.prep = design.prepared;
       rj.prep_name = (dj.out / "prepared.stl").string();
-      rj.scan = concatenate(dj.unprepared, *design.neighbours);
+      rj.scan = design.scan;
       rj.original = dj.unprepared;
       for (Eigen::Index f = 0; f < dj.unprepared.F.rows(); ++f) rj.scan_target_faces.push_back(static_cast<int>(f));
       rj.neighbours = design.neighbours;

@@ -29,7 +29,8 @@ DesignOutcome run_design(const Context& ctx, const DesignJob& job) {
   std::filesystem::create_directories(job.out);
   write_mesh(job.out / "prepared.stl", d.prepared_S);
   write_mesh(job.out / "unprepared.stl", job.unprepared);
-  TriMesh<double> scan = job.unprepared;
+  TriMesh<double>& scan = res.scan;
+  scan = job.unprepared;
   if (!job.neighbours.empty()) {
     TriMesh<double> nb = job.neighbours[0];
     for (std::size_t i = 1; i < job.neighbours.size(); ++i) nb = concatenate(nb, job.neighbours[i]);

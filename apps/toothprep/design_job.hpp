@@ -26,6 +26,7 @@ struct DesignJob {
 struct DesignOutcome {
   TriMesh<double> prepared;
   std::optional<TriMesh<double>> neighbours;  ///< the neighbours as one mesh
+  TriMesh<double> scan;                       ///< unprepared tooth + neighbours (its faces first), as scan.stl
   Vec3<double> axis = Vec3<double>::UnitZ();
   std::optional<Vec3<double>> outward;  ///< buccal of the neighbours' chord (two neighbours given)
   std::vector<std::string> warnings;
