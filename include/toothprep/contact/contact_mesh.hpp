@@ -6,11 +6,17 @@
 /// frame). Each unique edge and vertex (from `build_topology`) is owned by exactly one face (the lowest
 /// face id using it), so a kernel that visits faces tests every edge and vertex exactly once. The faces
 /// are stored in the AABB tree's leaf order, so a traversal reads contiguous memory.
+///
+/// Each tree node also gets an octagon around its footprint in the xy-plane (`NodeSlabs`): a box is a
+/// loose bound for a thin wall that runs diagonally to the axes, and a push across such a wall would
+/// otherwise descend into every box the wall's diagonal band touches.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "toothprep/mesh/aabb_tree.hpp"
@@ -43,6 +49,45 @@ struct Contact {
   ContactType type = ContactType::facet;
   int face = -1;
 };
+
+/// Lower bounds of N_k·q over a tree node's triangles for the eight horizontal directions
+/// N_k = (1,0), (1,1), (0,1), (−1,1), (−1,0), (−1,−1), (0,−1), (1,−1) (unnormalised, in angular order):
+/// the node's footprint lies in the octagon {q : N_k·q ≥ min[k]}. Float, rounded down; 32 bytes, so
+/// the slabs of two sibling nodes share one cache line as the nodes do.
+struct alignas(32) NodeSlabs {
+  std::array<float, 8> min;
+};
+
+namespace detail {
+/// Unit direction v written as v = alpha·N_k + beta·N_{k+1} with alpha, beta ≥ 0 (consecutive N of
+/// `NodeSlabs`, whose 2×2 determinants are all 1): then alpha·min[k] + beta·min[k+1] ≤ v·q for every
+/// point q of the node, and it is the tightest such bound the octagon gives (at least as tight as the
+/// node's box). Computed once per query, applied per node.
+template <class S>
+struct SlabDirection {
+  int k = 0, k1 = 1;
+  S alpha = 0, beta = 0;
+  SlabDirection() = default;
+  SlabDirection(S vx, S vy) {
+    static constexpr int N[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+    S best = -std::numeric_limits<S>::infinity();
+    for (int i = 0; i < 8; ++i) {
+      const int j = (i + 1) & 7;
+      const S a = vx * S(N[j][1]) - vy * S(N[j][0]), b = S(N[i][0]) * vy - S(N[i][1]) * vx;
+      // The sector holding v has both coefficients ≥ 0; on a boundary rounding may leave one at −0
+      // or a few ulps below: take the sector whose smaller coefficient is largest.
+      if (std::min(a, b) > best) {
+        best = std::min(a, b);
+        k = i;
+        k1 = j;
+        alpha = a;
+        beta = b;
+      }
+    }
+  }
+  S lower(const NodeSlabs& s) const { return alpha * S(s.min[static_cast<std::size_t>(k)]) + beta * S(s.min[static_cast<std::size_t>(k1)]); }
+};
+}  // namespace detail
 
 /// A mesh prepared for contact queries. Immutable; queries are safe from many threads.
 template <class S>
@@ -111,6 +156,7 @@ class ContactMesh {
       b.first = static_cast<std::int32_t>(i);
       b.count = 1;
     }
+    build_slabs();
     by_id_.resize(nf);
     for (std::size_t i = 0; i < nf; ++i) by_id_[static_cast<std::size_t>(faces_[i].id)] = static_cast<int>(i);
     num_edges_ = topo.edges.size();
@@ -122,6 +168,8 @@ class ContactMesh {
   const std::vector<Face>& faces() const { return faces_; }
   /// Each face's bounding box (leaf order), as a one-face tree node: float, rounded outwards.
   const std::vector<typename AabbTree<S>::Node>& face_boxes() const { return boxes_; }
+  /// Per tree node (same index as `tree().nodes()`): the octagon around its footprint in the xy-plane.
+  std::span<const NodeSlabs> node_slabs() const { return {slabs_.data(), slabs_.size()}; }
   /// Leaf position of an original face id.
   int position_of(int face_id) const { return by_id_[static_cast<std::size_t>(face_id)]; }
   std::size_t num_faces() const { return faces_.size(); }
@@ -132,10 +180,43 @@ class ContactMesh {
   AabbTree<S> tree_;
   std::vector<Face> faces_;
   std::vector<typename AabbTree<S>::Node> boxes_;
-
-
+  std::vector<NodeSlabs, detail::LineAllocator<NodeSlabs>> slabs_;
   std::vector<int> by_id_;
   std::size_t num_edges_ = 0, num_vertices_ = 0;
+
+  /// Children follow their parent in the node array, so one backward pass fills leaves from their
+  /// triangles and internal nodes from their two children. Index 1 is the tree's padding node.
+  void build_slabs() {
+    const auto nodes = tree_.nodes();
+    slabs_.assign(nodes.size(), NodeSlabs{});
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+      if (i == 1) continue;
+      const auto& n = nodes[i];
+      std::array<float, 8>& m = slabs_[i].min;
+      if (n.leaf()) {
+        std::array<S, 8> lo;
+        lo.fill(std::numeric_limits<S>::infinity());
+        for (int t = n.first; t < n.first + n.count; ++t) {
+          const Face& f = faces_[static_cast<std::size_t>(t)];
+          for (const Vec3<S>* q : {&f.a, &f.b, &f.c}) {
+            const S x = q->x(), y = q->y();
+            const std::array<S, 8> v{x, x + y, y, y - x, -x, -x - y, -y, x - y};
+            for (std::size_t k = 0; k < 8; ++k) lo[k] = std::min(lo[k], v[k]);
+          }
+        }
+        // x + y and the like round once in S: step one more float down so the float stays ≤ the exact value.
+        for (std::size_t k = 0; k < 8; ++k) {
+          const float f = detail::float_below(lo[k]);
+          m[k] = (k & 1) ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+        }
+      } else {
+        const auto& a = slabs_[static_cast<std::size_t>(n.first)].min;
+        const auto& b = slabs_[static_cast<std::size_t>(n.first + 1)].min;
+        for (std::size_t k = 0; k < 8; ++k) m[k] = std::min(a[k], b[k]);
+      }
+    }
+    if (slabs_.size() > 1) slabs_[1] = slabs_[0];
+  }
 
   template <TriangleMesh M>
   static TriMesh<S> to_trimesh_cast(const M& m) {

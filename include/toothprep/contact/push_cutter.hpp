@@ -33,8 +33,10 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <cstddef>
 #include <span>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "toothprep/contact/detail/contact_math.hpp"
@@ -349,29 +351,32 @@ std::optional<Contact<typename C::Scalar>> push_vertex(const C& cutter, const Ve
 }
 
 namespace detail {
-/// Best-first walk of the contact mesh's tree shared by push- and drop-cutter: `bound(node)` is a lower
-/// bound of any key below the node, `test(face, best)` offers a face's contacts; nodes whose bound
-/// exceeds best + pad are pruned. Queued leaves' faces are prefetched. With `cull_face_boxes` the
-/// bound is applied to each face's own box before the face is read: it pays for drops (a quarter of
-/// the visited faces end there, 3.1 → 2.9 µs on a 23k-triangle tooth) but not for pushes, whose
-/// bound costs more than the face culls it replaces (3.6 → 3.8 µs).
-template <class S, class Bound, class Test>
-Candidate<S> walk_faces(const ContactMesh<S>& cmesh, Bound&& bound, S pad, Test&& test, bool cull_face_boxes = false) {
+/// Best-first walk of the contact mesh's tree shared by push- and drop-cutter: `node_bound(node)` is a
+/// lower bound of any key below a tree node (it may read `cmesh.node_slabs()` at the node's index;
+/// they are prefetched with the node), `test(face, best)` offers a face's contacts; nodes whose bound
+/// exceeds best + pad are pruned. Queued leaves' faces are prefetched. With a `face_bound` (a bound
+/// for a one-face box of `cmesh.face_boxes()`) it is applied to each face's own box before the face
+/// is read: that pays for drops (a quarter of the visited faces end there, 3.1 → 2.9 µs on a
+/// 23k-triangle tooth) but not for pushes, whose bound costs more than the face culls it replaces.
+template <class S, class NodeBound, class Test, class FaceBound = std::nullptr_t>
+Candidate<S> walk_faces(const ContactMesh<S>& cmesh, NodeBound&& node_bound, S pad, Test&& test, FaceBound&& face_bound = nullptr) {
   constexpr S inf = std::numeric_limits<S>::infinity();
+  constexpr bool cull_face_boxes = !std::is_null_pointer_v<std::decay_t<FaceBound>>;
   Candidate<S> best;
   const auto& faces = cmesh.faces();
   const auto& boxes = cmesh.face_boxes();
-  cmesh.tree().visit_ordered(bound, [&](int i) {
-    if (cull_face_boxes) {
-      const S bd = bound(boxes[static_cast<std::size_t>(i)]);
+  const NodeSlabs* slabs = cmesh.node_slabs().data();
+  cmesh.tree().visit_ordered(node_bound, [&](int i) {
+    if constexpr (cull_face_boxes) {
+      const S bd = face_bound(boxes[static_cast<std::size_t>(i)]);
       if (bd == inf || (best.valid() && bd > best.key + pad)) return best.valid() ? best.key + pad : inf;
     }
     test(faces[static_cast<std::size_t>(i)], best);
     return best.valid() ? best.key + pad : inf;
   }, inf, [&](int first, int count) {
-    if (cull_face_boxes) AabbTree<S>::prefetch(&boxes[static_cast<std::size_t>(first)]);
+    if constexpr (cull_face_boxes) AabbTree<S>::prefetch(&boxes[static_cast<std::size_t>(first)]);
     for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
-  });
+  }, [&](int first_child) { AabbTree<S>::prefetch(&slabs[first_child]); });
   return best;
 }
 
@@ -393,22 +398,25 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
   const S reach = cutter.max_radius() + pad;
   const S zlo = q.z0 - pad, zhi = q.z0 + cutter.flute_length() + pad;
   const S inf = std::numeric_limits<S>::infinity();
-  // Node bound in the query frame (u along the push, w across it): every point q of the box is first
+  // Node bound in the query frame (u along the push, w across it): every point q of a node is first
   // reached at s(q) = u_q − sqrt(R(h)² − w_q²) ≥ u_min − sqrt(R² − w_near²), R the largest radius. The
-  // box's u and w ranges are the sums of the per-axis extremes (a box's projection on a line), which
-  // is exact for the band |w| ≤ R and cheaper than projecting its four corners or a slab test.
+  // node's u and w ranges come from its footprint octagon (`NodeSlabs`), one sector of it per
+  // direction: on a 23k-triangle molar that visits 41 instead of 63 nodes and 25 instead of 47 faces
+  // per radial push, as the walls' boxes are loose whenever the push is not along x or y.
   const S rr = cutter.max_radius(), rr2 = rr * rr;
   const S smin = -tol.length_mm, smax = fr.len + tol.length_mm;
   const S u_p1 = q.p1.x() * fr.d.x() + q.p1.y() * fr.d.y(), w_p1 = q.p1.x() * fr.e.x() + q.p1.y() * fr.e.y();
-  auto bound = [&](const Node& n) -> S {
+  const detail::SlabDirection<S> along(fr.d.x(), fr.d.y()), back(-fr.d.x(), -fr.d.y()), left(fr.e.x(), fr.e.y()), right(-fr.e.x(), -fr.e.y());
+  const Node* node0 = cmesh.tree().nodes().data();
+  const NodeSlabs* slabs = cmesh.node_slabs().data();
+  auto bound = [&](const Node& n) TOOTHPREP_FORCE_INLINE -> S {
     if (n.hi[2] < zlo || n.lo[2] > zhi) return inf;
-    const S ux0 = n.lo[0] * fr.d.x(), ux1 = n.hi[0] * fr.d.x(), uy0 = n.lo[1] * fr.d.y(), uy1 = n.hi[1] * fr.d.y();
-    const S wx0 = n.lo[0] * fr.e.x(), wx1 = n.hi[0] * fr.e.x(), wy0 = n.lo[1] * fr.e.y(), wy1 = n.hi[1] * fr.e.y();
-    const S umin = std::min(ux0, ux1) + std::min(uy0, uy1) - u_p1, umax = std::max(ux0, ux1) + std::max(uy0, uy1) - u_p1;
-    const S wlo = std::min(wx0, wx1) + std::min(wy0, wy1) - w_p1, whi = std::max(wx0, wx1) + std::max(wy0, wy1) - w_p1;
+    const NodeSlabs& sl = slabs[&n - node0];
+    const S umin = along.lower(sl) - u_p1, umax = -back.lower(sl) - u_p1;
+    const S wlo = left.lower(sl) - w_p1, whi = -right.lower(sl) - w_p1;
     const S wn = std::max({S(0), wlo, -whi});
     if (wn > reach) return inf;
-    // s(q) ≤ u_q: a box wholly behind the start holds no contact the push reports.
+    // s(q) ≤ u_q: a node wholly behind the start holds no contact the push reports.
     if (umax + pad < smin) return inf;
     // Nodes across the path's centre line (wn = 0, the ones the walk descends) skip the square root.
     const S half = wn > S(0) ? std::sqrt(std::max(S(0), rr2 - wn * wn)) : rr;

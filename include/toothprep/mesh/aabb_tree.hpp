@@ -72,6 +72,20 @@ inline float float_above(S x) {
   return f;
 }
 
+/// Allocates 64-byte aligned storage, so 32-byte records at (2k, 2k + 1) share one cache line (the
+/// tree's sibling nodes, ContactMesh's per-node slabs).
+template <class T>
+struct LineAllocator {
+  using value_type = T;
+  LineAllocator() = default;
+  template <class U>
+  LineAllocator(const LineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64))); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
+  template <class U>
+  bool operator==(const LineAllocator<U>&) const { return true; }
+};
+
 /// Ericson's closest point on triangle abc to p (Real-Time Collision Detection, §5.1.5).
 /// Degenerate triangles (collinear or coincident vertices) are handled: the result is a closest point
 /// of their edges.
@@ -176,6 +190,10 @@ class AabbTree {
   /// Default leaf hook of `visit_ordered`: nothing to prefetch.
   struct NoPrefetch {
     void operator()(int, int) const {}
+  };
+  /// Default node hook of `visit_ordered`: nothing to prefetch.
+  struct NoNodePrefetch {
+    void operator()(int) const {}
   };
 
   /// A hint to the cache (no effect on results).
@@ -352,13 +370,15 @@ class AabbTree {
   /// the current best key (nodes whose bound exceeds it are skipped). Children are visited in order of
   /// increasing bound. Returns the final best key. Nodes with bound == best are still visited, so ties
   /// can be broken by the caller. leaf_prefetch(first, count), optional, is called when a leaf is
-  /// queued, so the caller can prefetch its own data for leaf positions [first, first + count).
+  /// queued, so the caller can prefetch its own data for leaf positions [first, first + count);
+  /// node_prefetch(first_child), optional, when an internal node is queued, for the caller's own
+  /// per-node data of its children (nodes first_child and first_child + 1).
   ///
   /// (A global priority queue instead of this ordered depth-first stack tests ~10 % fewer triangles
   /// but was measured slower on contact queries: its heap operations cost more than they save.)
-  template <class LowerBound, class LeafFn, class LeafPrefetch = NoPrefetch>
+  template <class LowerBound, class LeafFn, class LeafPrefetch = NoPrefetch, class NodePrefetch = NoNodePrefetch>
   S visit_ordered(LowerBound&& lower_bound, LeafFn&& leaf_fn, S best = std::numeric_limits<S>::infinity(),
-                  LeafPrefetch&& leaf_prefetch = {}) const {
+                  LeafPrefetch&& leaf_prefetch = {}, NodePrefetch&& node_prefetch = {}) const {
     if (nodes_.empty()) return best;
     constexpr S inf = std::numeric_limits<S>::infinity();
     StackEntry stack[96];  // uninitialised on purpose: std::pair would zero 1.5 KB per query
@@ -371,6 +391,7 @@ class AabbTree {
         leaf_prefetch(n.first, n.count);
       } else {
         prefetch(&nodes_[static_cast<std::size_t>(n.first)]);  // both children: one line
+        node_prefetch(n.first);
       }
       stack[sp++] = {ni, bd};
     };
@@ -402,19 +423,7 @@ class AabbTree {
   int depth() const { return nodes_.empty() ? 0 : depth_of(0); }
 
  private:
-  /// Allocates 64-byte aligned storage, so each sibling pair (even index 2k, 2k + 1) is one cache line.
-  template <class T>
-  struct LineAllocator {
-    using value_type = T;
-    LineAllocator() = default;
-    template <class U>
-    LineAllocator(const LineAllocator<U>&) {}
-    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(64))); }
-    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
-    template <class U>
-    bool operator==(const LineAllocator<U>&) const { return true; }
-  };
-  std::vector<Node, LineAllocator<Node>> nodes_;
+  std::vector<Node, detail::LineAllocator<Node>> nodes_;
   std::vector<Triangle> tris_;
   std::vector<int> faces_;
   std::vector<std::int8_t> axis_;  // split axis per internal node (for ray ordering)

@@ -12,6 +12,14 @@
 #include "toothprep/contact/cutters.hpp"
 #include "toothprep/core/tolerances.hpp"
 
+/// Forces a node-bound lambda inline into the tree walk (`[&](...) TOOTHPREP_FORCE_INLINE -> S {}`):
+/// GCC otherwise calls it out of line, ~5 % of a push query.
+#if defined(__GNUC__) || defined(__clang__)
+#define TOOTHPREP_FORCE_INLINE __attribute__((always_inline))
+#else
+#define TOOTHPREP_FORCE_INLINE
+#endif
+
 namespace toothprep::detail {
 
 /// Real roots of a2 t² + a1 t + a0 = 0 (degenerate leading terms handled); returns their count.
