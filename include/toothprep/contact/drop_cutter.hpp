@@ -307,24 +307,15 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad, reach2 = reach * reach;
   const S inf = std::numeric_limits<S>::infinity();
-  // A node is out of reach when the disc of radius `reach` around (x, y) misses its box or one of
-  // its footprint octagon's diagonal slabs (N·p + reach·|N| < min, |N| = √2); its key is −top z.
-  const Node* node0 = cmesh.tree().nodes().data();
-  const NodeSlabs* slabs = cmesh.node_slabs().data();
-  const S reach_diag = reach * S(1.4142135623730951) + pad;
-  const std::array<S, 4> diag{xy.x() + xy.y(), xy.y() - xy.x(), -xy.x() - xy.y(), xy.x() - xy.y()};  // N_1, N_3, N_5, N_7 · p
-  auto box_bound = [&](const Node& n) TOOTHPREP_FORCE_INLINE -> S {
+  // A node (or a face's own box) is out of reach when the disc of radius `reach` around (x, y) misses
+  // it; its key is −top z. (The footprint octagons the pushes use prune only ~10 % of a drop's nodes,
+  // which their extra loads cost back: drops read boxes only.)
+  auto bound = [&](const Node& n) TOOTHPREP_FORCE_INLINE -> S {
     const S ex = std::max(S(0), std::max(n.lo[0] - xy.x(), xy.x() - n.hi[0]));
     const S ey = std::max(S(0), std::max(n.lo[1] - xy.y(), xy.y() - n.hi[1]));
     return ex * ex + ey * ey > reach2 ? inf : -n.hi[2] - pad;
   };
-  auto node_bound = [&](const Node& n) TOOTHPREP_FORCE_INLINE -> S {
-    const NodeSlabs& sl = slabs[&n - node0];
-    for (std::size_t k = 0; k < 4; ++k)
-      if (S(sl.min[2 * k + 1]) - diag[k] > reach_diag) return inf;
-    return box_bound(n);
-  };
-  const auto best = detail::walk_faces(cmesh, node_bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); }, box_bound);
+  const auto best = detail::walk_faces<false>(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); }, bound);
   return detail::make_drop_contact(best, xy);
 }
 

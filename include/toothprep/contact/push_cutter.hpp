@@ -352,13 +352,14 @@ std::optional<Contact<typename C::Scalar>> push_vertex(const C& cutter, const Ve
 
 namespace detail {
 /// Best-first walk of the contact mesh's tree shared by push- and drop-cutter: `node_bound(node)` is a
-/// lower bound of any key below a tree node (it may read `cmesh.node_slabs()` at the node's index;
-/// they are prefetched with the node), `test(face, best)` offers a face's contacts; nodes whose bound
-/// exceeds best + pad are pruned. Queued leaves' faces are prefetched. With a `face_bound` (a bound
-/// for a one-face box of `cmesh.face_boxes()`) it is applied to each face's own box before the face
-/// is read: that pays for drops (a quarter of the visited faces end there, 3.1 → 2.9 µs on a
-/// 23k-triangle tooth) but not for pushes, whose bound costs more than the face culls it replaces.
-template <class S, class NodeBound, class Test, class FaceBound = std::nullptr_t>
+/// lower bound of any key below a tree node, `test(face, best)` offers a face's contacts; nodes whose
+/// bound exceeds best + pad are pruned. Queued leaves' faces are prefetched, and with `uses_slabs`
+/// (a bound that reads `cmesh.node_slabs()` at the node's index) the children's octagons with the
+/// children. With a `face_bound` (a bound for a one-face box of `cmesh.face_boxes()`) it is applied to
+/// each face's own box before the face is read: that pays for drops (a quarter of the visited faces end
+/// there, 3.1 → 2.9 µs on a 23k-triangle tooth) but not for pushes, whose bound costs more than the
+/// face culls it replaces.
+template <bool uses_slabs, class S, class NodeBound, class Test, class FaceBound = std::nullptr_t>
 Candidate<S> walk_faces(const ContactMesh<S>& cmesh, NodeBound&& node_bound, S pad, Test&& test, FaceBound&& face_bound = nullptr) {
   constexpr S inf = std::numeric_limits<S>::infinity();
   constexpr bool cull_face_boxes = !std::is_null_pointer_v<std::decay_t<FaceBound>>;
@@ -376,7 +377,7 @@ Candidate<S> walk_faces(const ContactMesh<S>& cmesh, NodeBound&& node_bound, S p
   }, inf, [&](int first, int count) {
     if constexpr (cull_face_boxes) AabbTree<S>::prefetch(&boxes[static_cast<std::size_t>(first)]);
     for (int k = first; k < first + count; ++k) AabbTree<S>::prefetch(&faces[static_cast<std::size_t>(k)]);
-  }, [&](int first_child) { AabbTree<S>::prefetch(&slabs[first_child]); });
+  }, [&](int first_child) { if constexpr (uses_slabs) AabbTree<S>::prefetch(&slabs[first_child]); });
   return best;
 }
 
@@ -423,7 +424,7 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
     const S lb = std::max(smin, umin - half) - pad;
     return lb > smax ? inf : lb;
   };
-  const auto best = detail::walk_faces(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::push_face(cutter, f, fr, tol, b); });
+  const auto best = detail::walk_faces<true>(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::push_face(cutter, f, fr, tol, b); });
   return detail::make_push_contact(best, fr);
 }
 
