@@ -429,8 +429,6 @@ class AabbTree {
   std::vector<std::int8_t> axis_;  // split axis per internal node (for ray ordering)
   Box bounds_;                     // exact (S) box of all triangles; node boxes are float, rounded out
 
-  static float round_down(S x) { return detail::float_below(x); }
-  static float round_up(S x) { return detail::float_above(x); }
 
   template <class T>
   static bool overlaps(const std::array<T, 3>& lo, const std::array<T, 3>& hi, const Box& b) {
@@ -559,8 +557,8 @@ class AabbTree {
       }
     }
     for (int k = 0; k < 3; ++k) {
-      n.lo[k] = round_down(blo[k]);
-      n.hi[k] = round_up(bhi[k]);
+      n.lo[k] = detail::float_below(blo[k]);
+      n.hi[k] = detail::float_above(bhi[k]);
     }
     if (ni == 0) bounds_ = Box(Vec3<S>(blo[0], blo[1], blo[2]), Vec3<S>(bhi[0], bhi[1], bhi[2]));
     const int count = end - begin;
