@@ -70,32 +70,6 @@ inline S drop_edge_part(const CutterPart<S>& part, Vec3<S> a, Vec3<S> b, Vec3<S>
   if (a.z() < b.z()) std::swap(a, b);  // from the upper end: ties pick the highest point
   const Vec3<S> E = b - a;
   const S p0 = a.x() * a.x() + a.y() * a.y(), p1 = S(2) * (a.x() * E.x() + a.y() * E.y()), p2 = E.x() * E.x() + E.y() * E.y();
-  if (part.kind == CutterPartKind::frustum && part.r1 == part.r0) {
-    // A cylinder (the flat-end bur): its lowest point at every radius it reaches is on the bottom disc,
-    // so z(t) = a_z + t·E_z − h0 wherever the edge is in reach, non-increasing in t (a is the upper
-    // end). If a is in reach it is the maximum, and the vertex test reports it: skip the roots. The
-    // rest is the general path below with its candidates (1, then the entry roots) in the same order.
-    auto z_of = [&](S t) {
-      const S h = part_lowest_height(part, std::sqrt(std::max(S(0), p0 + t * (p1 + t * p2))));
-      return std::isfinite(h) ? a.z() + t * E.z() - h : ninf;
-    };
-    if (z_of(S(0)) > ninf || !(p2 > S(0)) || !(part.r0 > S(0))) return ninf;
-    S best = z_of(S(1)), best_t = 1;
-    std::array<S, 2> r;
-    const int n = solve_quadratic(p2, p1, p0 - part.r0 * part.r0, r);
-    for (int i = 0; i < n; ++i) {
-      const S t = r[static_cast<std::size_t>(i)];
-      if (!(t > S(0) && t < S(1))) continue;
-      const S z = z_of(t);
-      if (z > best) {
-        best = z;
-        best_t = t;
-      }
-    }
-    if (best_t == S(1) || best == ninf) return ninf;
-    cc = a + best_t * E;
-    return best;
-  }
   std::array<S, 12> cand;
   int nc = 0;
   cand[static_cast<std::size_t>(nc++)] = 0;

@@ -429,7 +429,6 @@ class AabbTree {
   std::vector<std::int8_t> axis_;  // split axis per internal node (for ray ordering)
   Box bounds_;                     // exact (S) box of all triangles; node boxes are float, rounded out
 
-
   template <class T>
   static bool overlaps(const std::array<T, 3>& lo, const std::array<T, 3>& hi, const Box& b) {
     for (int k = 0; k < 3; ++k)
