@@ -92,6 +92,22 @@ void BM_DropCutter(benchmark::State& state) {
 }
 BENCHMARK(BM_DropCutter)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Preparing a mesh for queries (topology, tree, face boxes, node octagons): a plan pays it once.
+void BM_ContactMeshBuild(benchmark::State& state) {
+  phantom::PhantomOptions o;
+  o.resolution_mm = resolution_for(state.range(0));
+  o.neighbours = false;
+  o.gingiva = false;
+  const auto c = phantom::make_phantom(o);
+  const Isometry3<double> X_TS(c.X_ST.inverse());
+  for (auto _ : state) {
+    const ContactMesh<double> cm(c.prepared, X_TS);
+    benchmark::DoNotOptimize(cm.faces().data());
+  }
+  state.counters["faces"] = static_cast<double>(c.prepared.F.rows());
+}
+BENCHMARK(BM_ContactMeshBuild)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+
 void BM_PushCutterBallEnd(benchmark::State& state) {  // other shapes, 23k mesh, one thread
   const auto& cm = phantom_mesh(0.15);
   const auto qs = radial_pushes(1024, cm);
