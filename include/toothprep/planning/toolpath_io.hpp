@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -100,7 +101,8 @@ inline double number(const nlohmann::json& j, const std::string& source, const s
 
 /// Reads the document written by `toolpath_to_json`. `source` names the input in error messages.
 /// Throws IoError on a wrong format tag, an unsupported version, a missing or mistyped field, an
-/// unknown segment, tooth or cutter kind, a point row of the wrong length or a protection point
+/// unknown segment, tooth or cutter kind, a non-rigid X_ST (rotation not orthonormal with determinant
+/// +1, or last row not 0 0 0 1, both to 1e-6), a point row of the wrong length or a protection point
 /// indexing past the points.
 template <class S = double>
 Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& source = "<json>") {
@@ -143,7 +145,10 @@ Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& sourc
   const Mat3<S> R = M.template topLeftCorner<3, 3>();
   if (!((R.transpose() * R - Mat3<S>::Identity()).cwiseAbs().maxCoeff() < S(1e-6)) || !(R.determinant() > 0))
     json_fail(source, "\"X_ST\" is not a rigid transform (its rotation is not orthonormal)");
+  if (!((M.row(3) - Eigen::Matrix<S, 1, 4>(0, 0, 0, 1)).cwiseAbs().maxCoeff() < S(1e-6)))
+    json_fail(source, "\"X_ST\" is not a rigid transform (its last row is not 0 0 0 1)");
   tp.X_ST.matrix() = M;
+  tp.X_ST.makeAffine();  // exactly 0 0 0 1
   const auto& sp = member(j, "safe_point_T", source, "document");
   if (!sp.is_array() || sp.size() != 3) json_fail(source, "\"safe_point_T\" is not a 3-vector");
   for (int k = 0; k < 3; ++k) tp.safe_point_T[k] = S(number(sp[std::size_t(k)], source, "safe_point_T"));
@@ -200,6 +205,8 @@ Toolpath<S> read_toolpath_json(const std::string& path) {
     j = nlohmann::json::parse(f);
   } catch (const nlohmann::json::parse_error& e) {
     throw IoError("toolpath JSON '" + path + "': not valid JSON (byte " + std::to_string(e.byte) + "): " + e.what());
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw IoError("toolpath JSON '" + path + "': not valid JSON: " + e.what());
   }
   return toolpath_from_json<S>(j, path);
 }
@@ -292,7 +299,10 @@ inline std::vector<ToolpathCsvRow> parse_toolpath_csv(std::string_view text, con
       return v;
     };
     ToolpathCsvRow r;
-    r.index = static_cast<std::size_t>(num(0));
+    // The index is an integer: converting an arbitrary number to size_t is undefined when it is out of range.
+    const auto [end_index, ec_index] = std::from_chars(cols[0].data(), cols[0].data() + cols[0].size(), r.index);
+    if (cols[0].empty() || ec_index != std::errc{} || end_index != cols[0].data() + cols[0].size())
+      fail("column 1 '" + cols[0] + "' is not an index (a non-negative integer)");
     if (r.index != rows.size()) fail("index " + cols[0] + " out of order");
     const auto seg = parse_segment(cols[1]);
     if (!seg) fail("unknown segment '" + cols[1] + "'");
