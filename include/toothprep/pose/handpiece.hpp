@@ -31,7 +31,9 @@
 /// `X_HF` is the flange in H; alternatively give `X_FH` (the TCP in the flange, what a UR controller
 /// takes as "TCP offset"). Either as `{translation_mm, rpy_deg}` with R = Rz(yaw) Ry(pitch) Rx(roll) and
 /// rpy_deg = [roll, pitch, yaw], or as `{ "matrix": [16 numbers, row-major, mm] }` (checked rigid).
-/// The bur tip uses the CLI's cutter syntax (contact/cutter_spec.hpp).
+/// The bur tip uses the CLI's cutter syntax (contact/cutter_spec.hpp). Every length, coordinate and
+/// translation must be finite and at most `kHandpieceMaxMm` (10 m) in magnitude, so that no solid
+/// derived from the model overflows.
 
 #include <cmath>
 #include <fstream>
@@ -49,6 +51,9 @@
 #include "toothprep/pose/registration.hpp"
 
 namespace toothprep::pose {
+
+/// The largest length, coordinate or translation (mm, in magnitude) a handpiece file may give.
+inline constexpr double kHandpieceMaxMm = 1.0e4;
 
 enum class PartShape { cylinder, box };
 
@@ -173,6 +178,7 @@ inline double hp_positive(const nlohmann::json& j, const char* key, const std::s
   if (!j.at(key).is_number()) hp_error(src, ctx + "." + key + " must be a number");
   const double v = j.at(key).get<double>();
   if (!(v > 0) || !std::isfinite(v)) hp_error(src, ctx + "." + key + " must be positive, got " + std::to_string(v));
+  if (v > kHandpieceMaxMm) hp_error(src, ctx + "." + key + " must be at most 10000 mm, got " + std::to_string(v));
   return v;
 }
 
@@ -186,6 +192,7 @@ inline Vec3<double> hp_vec3(const nlohmann::json& j, const char* key, const std:
     v[i] = e.get<double>();
   }
   if (!v.allFinite()) hp_error(src, ctx + "." + key + " is not finite");
+  if (v.cwiseAbs().maxCoeff() > kHandpieceMaxMm) hp_error(src, ctx + "." + key + " has a coordinate beyond 10000 mm");
   return v;
 }
 
@@ -229,7 +236,9 @@ inline Isometry3<double> hp_transform(const nlohmann::json& j, const std::string
         if (!e.is_number()) hp_error(src, key + ".matrix must hold 16 numbers (row-major 4x4)");
         M(r, c) = e.get<double>();
       }
-    return rigid_from_matrix(M, src + ": " + key);
+    const Isometry3<double> X = rigid_from_matrix(M, src + ": " + key);
+    if (X.translation().cwiseAbs().maxCoeff() > kHandpieceMaxMm) hp_error(src, key + ".matrix translates beyond 10000 mm");
+    return X;
   }
   Isometry3<double> X = Isometry3<double>::Identity();
   X.translation() = hp_vec3(j, "translation_mm", src, key);
@@ -261,10 +270,12 @@ inline HandpieceModel parse_handpiece(const std::string& text, const std::string
     } catch (const InputError& e) {
       hp_error(source, std::string("bur.tip: ") + e.what());
     }
+    if (m.bur.tip.radius_mm > kHandpieceMaxMm || m.bur.tip.flute_length_mm > kHandpieceMaxMm)
+      hp_error(source, "bur.tip: dimensions beyond 10000 mm");
     m.bur.shank_diameter_mm = hp_positive(b, "shank_diameter_mm", source, "bur");
     if (!b.contains("shank_exposed_length_mm") || !b.at("shank_exposed_length_mm").is_number() ||
-        !(b.at("shank_exposed_length_mm").get<double>() >= 0))
-      hp_error(source, "bur.shank_exposed_length_mm must be a number >= 0");
+        !(b.at("shank_exposed_length_mm").get<double>() >= 0) || !(b.at("shank_exposed_length_mm").get<double>() <= kHandpieceMaxMm))
+      hp_error(source, "bur.shank_exposed_length_mm must be a number in [0, 10000] mm");
     m.bur.shank_exposed_length_mm = b.at("shank_exposed_length_mm").get<double>();
     if (!j.contains("head")) hp_error(source, "head is missing");
     m.head.diameter_mm = hp_positive(j.at("head"), "diameter_mm", source, "head");
