@@ -14,6 +14,12 @@ else()
   target_compile_options(toothprep_test_data INTERFACE -include ${CMAKE_CURRENT_SOURCE_DIR}/support/test_data.hpp)
 endif()
 
+# Unity builds: each test executable is compiled as one translation unit, so the library headers a
+# module's tests share are parsed, instantiated and optimised once per module instead of once per
+# file. Names at namespace scope (anonymous namespaces included) must therefore be unique within a
+# module's test files. OFF compiles every file on its own.
+option(TOOTHPREP_TEST_UNITY_BUILD "Compile each test executable as one translation unit" ON)
+
 # One test executable per library module: tests/<module>/*_test.cpp -> test_<module>.
 # A module's tests mirror its headers one to one.
 set(TOOTHPREP_TEST_MODULES mesh io analysis contact planning pose safety simulation robot phantom design)
@@ -27,6 +33,7 @@ foreach(module IN LISTS TOOTHPREP_TEST_MODULES)
   if(module STREQUAL "safety" OR module STREQUAL "pose")
     target_link_libraries(test_${module} PRIVATE toothprep::safety)
   endif()
+  set_target_properties(test_${module} PROPERTIES UNITY_BUILD ${TOOTHPREP_TEST_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 0)
   gtest_discover_tests(test_${module} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
 
@@ -42,6 +49,7 @@ foreach(reader IN LISTS TOOTHPREP_FUZZ_READERS)
 endforeach()
 add_executable(test_fuzz fuzz/fuzz_corpus_test.cpp ${fuzz_harnesses})
 target_link_libraries(test_fuzz PRIVATE toothprep::core toothprep_test_data GTest::gtest GTest::gtest_main toothprep_warnings)
+set_target_properties(test_fuzz PROPERTIES UNITY_BUILD ${TOOTHPREP_TEST_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 0)
 gtest_discover_tests(test_fuzz DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fuzz)
 
 option(TOOTHPREP_FUZZ "Build the libFuzzer reader harnesses (clang) and run each as a test" OFF)

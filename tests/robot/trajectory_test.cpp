@@ -11,13 +11,13 @@ using namespace toothprep;
 using namespace toothprep::robot;
 
 namespace {
-const JointVec q_home = (JointVec() << 0.3, -1.4, 1.5, -1.6, -1.5708, 0.2).finished();
-Isometry3<double> X_FC() {
+const JointVec q_home_path = (JointVec() << 0.3, -1.4, 1.5, -1.6, -1.5708, 0.2).finished();
+Isometry3<double> X_FC_path() {
   Isometry3<double> X = Isometry3<double>::Identity();
   X.translation() = Vec3<double>(0, 0, 120);
   return X;
 }
-Isometry3<double> home() { return pose::forward(pose::ur3e<double>(), q_home) * X_FC(); }
+Isometry3<double> home() { return pose::forward(pose::ur3e<double>(), q_home_path) * X_FC_path(); }
 }  // namespace
 
 TEST(SamplePath, HandComputedLinearTiming) {
@@ -61,11 +61,11 @@ TEST(PlanTrajectory, KeepsBranchAndReproducesPoses) {
     p.X_BC.push_back(X);
     p.time_s.push_back(0.05 * i);
   }
-  const auto t = plan_trajectory(ur, p, X_FC(), q_home);
+  const auto t = plan_trajectory(ur, p, X_FC_path(), q_home_path);
   ASSERT_TRUE(t.ok) << t.problem;
   EXPECT_EQ(t.approach_samples, 0u);
   EXPECT_EQ(t.path_samples(), 1001u);   // 2 s at 500 Hz, both ends
-  EXPECT_NEAR((t.q.front() - q_home).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((t.q.front() - q_home_path).norm(), 0.0, 1e-9);
   const auto b0 = pose::branch_of(ur, t.q.front());
   for (std::size_t k = 0; k < t.q.size(); ++k) {
     EXPECT_EQ(pose::branch_of(ur, t.q[k]), b0) << k;
@@ -83,12 +83,12 @@ TEST(PlanTrajectory, ApproachFromElsewhereIsSmoothAndBounded) {
   p.X_BC = {home(), home()};
   p.X_BC[1].translation() += Vec3<double>(1, 0, 0);
   p.time_s = {0, 1};
-  JointVec q_now = q_home;
+  JointVec q_now = q_home_path;
   q_now[0] += 0.1;
   q_now[5] -= 0.2;
   TrajectoryOptions o;
   o.approach_joint_speed_rad_s = 0.25;
-  const auto t = plan_trajectory(ur, p, X_FC(), q_now, o);
+  const auto t = plan_trajectory(ur, p, X_FC_path(), q_now, o);
   ASSERT_TRUE(t.ok) << t.problem;
   // Quintic: duration ≥ 1.875 · 0.2 / 0.25 = 1.5 s.
   EXPECT_GE(static_cast<double>(t.approach_samples + 1) * 0.002, 1.5 - 1e-9);
@@ -100,7 +100,7 @@ TEST(PlanTrajectory, ApproachFromElsewhereIsSmoothAndBounded) {
   }
   EXPECT_LE(vmax, 0.25 + 1e-9);
   o.approach_joint_speed_rad_s = 0;
-  const auto refused = plan_trajectory(ur, p, X_FC(), q_now, o);
+  const auto refused = plan_trajectory(ur, p, X_FC_path(), q_now, o);
   EXPECT_FALSE(refused.ok);
   EXPECT_NE(refused.problem.find("not at the path start"), std::string::npos);
 }
@@ -112,7 +112,7 @@ TEST(PlanTrajectory, RefusesUnreachableLimitsAndSpeed) {
   p.time_s = {0, 1};
   p.X_BC[1].translation() += Vec3<double>(1500, 0, 0);
   p.time_s = {0, 1000};
-  auto t = plan_trajectory(ur, p, X_FC(), q_home);
+  auto t = plan_trajectory(ur, p, X_FC_path(), q_home_path);
   EXPECT_FALSE(t.ok);
   EXPECT_NE(t.problem.find("unreachable"), std::string::npos) << t.problem;
   EXPECT_GT(t.problem_sample, 0u);
@@ -120,18 +120,18 @@ TEST(PlanTrajectory, RefusesUnreachableLimitsAndSpeed) {
   p.X_BC[1] = home();
   p.X_BC[1].translation() += Vec3<double>(0, 100, 0);
   p.time_s = {0, 0.05};   // 2 m/s
-  t = plan_trajectory(ur, p, X_FC(), q_home);
+  t = plan_trajectory(ur, p, X_FC_path(), q_home_path);
   EXPECT_FALSE(t.ok);
   EXPECT_NE(t.problem.find("speed"), std::string::npos) << t.problem;
 
   // A tight joint limit on the base joint: the path rotates the base beyond it.
   auto tight = ur;
-  tight.limits.upper[0] = q_home[0] + 0.001;
-  tight.limits.lower[0] = q_home[0] - 0.001;
+  tight.limits.upper[0] = q_home_path[0] + 0.001;
+  tight.limits.lower[0] = q_home_path[0] - 0.001;
   p.X_BC[1] = home();
   p.X_BC[1].translation() += Vec3<double>(0, 30, 0);
   p.time_s = {0, 10};
-  t = plan_trajectory(tight, p, X_FC(), q_home);
+  t = plan_trajectory(tight, p, X_FC_path(), q_home_path);
   EXPECT_FALSE(t.ok);
   EXPECT_NE(t.problem.find("limit"), std::string::npos) << t.problem;
 }

@@ -1,6 +1,8 @@
 // Stocks from meshes and surfaces from dexels: volumes, closedness and wall accuracy.
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "simulation/shapes.hpp"
 #include "toothprep/mesh/topology.hpp"
 #include "toothprep/simulation/dexel_surface.hpp"
@@ -8,10 +10,6 @@
 
 using namespace toothprep;
 using namespace toothprep::simulation;
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 // A sphere of radius 3 (icosphere, 5120 faces) cast into dexels: the volume is the mesh's own volume
 // within the grid bound (band of half-width d/√2 around the outline times the height, bounded by
@@ -23,12 +21,12 @@ TEST(DexelStock, SphereMeshVolume) {
   const double d = 0.05;
   const auto vol = make_mesh_stock(m, StockOptions<double>{.resolution_mm = d});
   EXPECT_EQ(vol.inconsistent_rows, 0u);
-  EXPECT_NEAR(vol.volume_mm3(), exact, 4 * kPi * 9 * d * 0.1);
+  EXPECT_NEAR(vol.volume_mm3(), exact, 4 * std::numbers::pi * 9 * d * 0.1);
   // x-dexel volume agrees.
   double vx = 0;
   for (const auto& r : vol.family[0].rows) vx += simulation::detail::total_length(r);
   vx *= d * d;
-  EXPECT_NEAR(vx, exact, 4 * kPi * 9 * d * 0.1);
+  EXPECT_NEAR(vx, exact, 4 * std::numbers::pi * 9 * d * 0.1);
 }
 
 // Rays through shared vertices and edges (a grid-aligned octahedron: vertices on grid lines) are
@@ -106,7 +104,7 @@ TEST(DexelSurface, CylindricalHoleWallIsExact) {
   }
   EXPECT_GT(wall, 1000);
   // The enclosed volume is the box minus the hole.
-  EXPECT_NEAR(sim_test::mesh_volume(mesh), 48.0 - kPi * R * R * 2.0, 0.05);
+  EXPECT_NEAR(sim_test::mesh_volume(mesh), 48.0 - std::numbers::pi * R * R * 2.0, 0.05);
 }
 
 // Stock, sweep and surface do not depend on the thread count: the same rows and, bit for bit, the
