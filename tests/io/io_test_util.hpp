@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <string_view>
@@ -87,6 +88,21 @@ std::string io_error_of(F&& f) {
   }
   ADD_FAILURE() << "expected IoError, nothing was thrown";
   return {};
+}
+
+/// Runs f: std::nullopt when it returns, the message when it throws IoError; any other exception
+/// fails the test (and counts as a refusal with an empty message).
+template <class F>
+std::optional<std::string> io_refusal(F&& f) {
+  try {
+    f();
+    return std::nullopt;
+  } catch (const toothprep::IoError& e) {
+    return std::string(e.what());
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected IoError or success, got another exception: " << e.what();
+    return std::string();
+  }
 }
 
 }  // namespace io_test

@@ -1,7 +1,11 @@
 // OBJ reading and writing: every face index form, relative indices, polygons, skipped records.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "io/io_test_util.hpp"
 #include "toothprep/io/obj.hpp"
@@ -74,15 +78,80 @@ TEST(Obj, RoundTripIsExactForDoubleAndFloat) {
   EXPECT_EQ(backf.F, meshf.F);
 }
 
-TEST(Obj, EveryTruncationParsesOrFailsCleanly) {
-  const std::string s = encode_obj(io_test::random_mesh<double>(6, 6, 19));
-  for (std::size_t n = 0; n < s.size(); ++n) {
-    try {
-      const auto m = parse_obj(std::string_view(s).substr(0, n), "cut.obj");
-      for (Eigen::Index f = 0; f < m.F.rows(); ++f)
-        for (int j = 0; j < 3; ++j) ASSERT_LT(m.F(f, j), m.V.rows());
-    } catch (const IoError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("cut.obj: ", 0), 0u) << e.what();
+namespace {
+
+/// An OBJ in the form encode_obj writes ('#' comment, 'v x y z', 'f a b c'; numbers separated by one
+/// space) read independently of the reader, for its prefixes: either the first line that is not
+/// complete (a vertex with fewer than 3 numbers, a face with fewer than 3 indices, a bad number), or
+/// the vertices and triangles. strtod/strtol must consume each token whole.
+struct ObjPrefixReference {
+  std::size_t bad_line = 0;  ///< 1-based; 0 when the text is to be accepted
+  std::vector<double> xyz;
+  std::vector<int> tri;
+};
+
+ObjPrefixReference obj_prefix_reference(const std::string& text) {
+  ObjPrefixReference r;
+  std::size_t line_no = 0, pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> tokens;
+    for (std::size_t b = 2; b <= line.size();) {  // after the one-letter keyword and its space
+      const std::size_t e = std::min(line.find(' ', b), line.size());
+      if (e > b) tokens.push_back(line.substr(b, e - b));
+      b = e + 1;
     }
+    bool ok = tokens.size() >= 3;
+    for (const std::string& t : tokens) {
+      char* stop = nullptr;
+      if (line[0] == 'v') (void)std::strtod(t.c_str(), &stop);
+      else (void)std::strtol(t.c_str(), &stop, 10);
+      ok = ok && stop == t.c_str() + t.size();
+    }
+    if (!ok) {
+      r.bad_line = line_no;
+      return r;
+    }
+    for (std::size_t k = 0; k < 3; ++k)
+      if (line[0] == 'v') r.xyz.push_back(std::strtod(tokens[k].c_str(), nullptr));
+      else r.tri.push_back(int(std::strtol(tokens[k].c_str(), nullptr, 10)) - 1);
   }
+  return r;
+}
+
+}  // namespace
+
+TEST(Obj, EveryTruncationIsReadAsAnIndependentReaderReadsThatPrefix) {
+  const std::string s = encode_obj(io_test::random_mesh<double>(6, 6, 19));
+  int accepted = 0, refused = 0;
+  for (std::size_t n = 0; n <= s.size(); ++n) {
+    const std::string prefix = s.substr(0, n);
+    const ObjPrefixReference expect = obj_prefix_reference(prefix);
+    TriMesh<double> m;
+    const auto refusal = io_test::io_refusal([&] { m = parse_obj(prefix, "cut.obj"); });
+    if (n == 0) {
+      EXPECT_EQ(refusal, std::optional<std::string>("cut.obj: byte 0: file is empty"));
+      continue;
+    }
+    if (expect.bad_line) {
+      ASSERT_TRUE(refusal) << "prefix of " << n << " bytes accepted; line " << expect.bad_line << " is incomplete";
+      EXPECT_EQ(refusal->rfind("cut.obj: line " + std::to_string(expect.bad_line) + ": ", 0), 0u) << *refusal;
+      ++refused;
+      continue;
+    }
+    ASSERT_FALSE(refusal) << "prefix of " << n << " bytes: " << *refusal;
+    ASSERT_EQ(m.V.rows() * 3, Eigen::Index(expect.xyz.size())) << "prefix of " << n << " bytes";
+    ASSERT_EQ(m.F.rows() * 3, Eigen::Index(expect.tri.size())) << "prefix of " << n << " bytes";
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(m.V(i, k), expect.xyz[std::size_t(3 * i + k)]) << "prefix of " << n << " bytes";
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(m.F(f, k), expect.tri[std::size_t(3 * f + k)]) << "prefix of " << n << " bytes";
+    ++accepted;
+  }
+  EXPECT_GE(accepted, 50);
+  EXPECT_GE(refused, 50);
 }

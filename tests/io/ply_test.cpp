@@ -2,8 +2,15 @@
 // reader must skip, both byte orders, colours, round trips, truncation at every byte.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "io/io_test_util.hpp"
 #include "toothprep/io/ply.hpp"
@@ -199,18 +206,208 @@ TEST(Ply, EveryTruncationFailsCleanly) {
   }
 }
 
-TEST(Ply, RandomByteCorruptionNeverEscapesAsAnythingButIoError) {
+namespace {
+
+/// What the reader must make of the body of a PLY in the layout encode_ply writes for a
+/// TriMesh<double> with colours (vertex: double x y z, uchar red green blue; face: list uchar int
+/// vertex_indices), decoded here independently of the reader, in file order: the first problem (its
+/// place and the start of its description), or the vertices, colours and fan-triangulated faces.
+struct PlyReference {
+  std::string refusal;  ///< "" when the file is to be accepted
+  std::vector<double> xyz;
+  std::vector<int> rgb, tri;
+};
+
+void ply_reference_face(PlyReference& r, const std::vector<long long>& poly, const std::string& place, int f, int nv) {
+  if (poly.size() < 3) {
+    r.refusal = place + ": face " + std::to_string(f) + " has " + std::to_string(poly.size()) + " vertices";
+    return;
+  }
+  for (long long v : poly)
+    if (v < 0 || v >= nv) {
+      r.refusal = place + ": face " + std::to_string(f) + " has " + (v < 0 ? "a negative vertex index" : "vertex index " + std::to_string(v));
+      return;
+    }
+  for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+    for (long long v : {poly[0], poly[k], poly[k + 1]}) r.tri.push_back(int(v));
+}
+
+PlyReference ply_binary_reference(const std::string& s, std::size_t body, int nv, int nf, bool big) {
+  PlyReference r;
+  auto get = [&](std::size_t at, auto& out) {
+    char b[sizeof out];
+    std::memcpy(b, s.data() + at, sizeof out);
+    if (big) std::reverse(b, b + sizeof out);
+    std::memcpy(&out, b, sizeof out);
+  };
+  std::size_t pos = body;
+  for (int v = 0; v < nv; ++v, pos += 27) {
+    for (int k = 0; k < 3; ++k) {
+      double x;
+      get(pos + 8 * std::size_t(k), x);
+      if (!std::isfinite(x)) {
+        r.refusal = "byte " + std::to_string(pos) + ": vertex " + std::to_string(v) + " has a non-finite coordinate";
+        return r;
+      }
+      r.xyz.push_back(x);
+    }
+    for (int k = 0; k < 3; ++k) r.rgb.push_back(static_cast<unsigned char>(s[pos + 24 + std::size_t(k)]));
+  }
+  for (int f = 0; f < nf && r.refusal.empty(); ++f) {
+    const std::size_t entry = pos;
+    if (pos >= s.size()) {
+      r.refusal = "byte " + std::to_string(pos) + ": file ends inside element 'face' entry " + std::to_string(f) + " of " + std::to_string(nf);
+      return r;
+    }
+    const auto count = static_cast<unsigned char>(s[pos++]);
+    if (4 * std::size_t(count) > s.size() - pos) {
+      r.refusal = "byte " + std::to_string(pos) + ": file ends inside element 'face' entry " + std::to_string(f) + " of " + std::to_string(nf);
+      return r;
+    }
+    std::vector<long long> poly;
+    for (int k = 0; k < count; ++k, pos += 4) {
+      std::int32_t v;
+      get(pos, v);
+      poly.push_back(v);
+    }
+    ply_reference_face(r, poly, "byte " + std::to_string(entry), f, nv);
+  }
+  return r;  // bytes after the last face are not looked at
+}
+
+/// The same for the ASCII layout: one vertex per line "x y z r g b", one face per line "n i1 ... in";
+/// strtod/strtol must consume each token whole; integer colours are clamped to 0..255.
+PlyReference ply_ascii_reference(const std::string& s, std::size_t body, std::size_t body_line, int nv, int nf) {
+  PlyReference r;
+  std::size_t pos = body, line = body_line;
+  for (int e = 0; e < nv + nf && r.refusal.empty(); ++e, ++line) {
+    const std::size_t end = s.find('\n', pos);
+    std::vector<std::string> t;
+    for (std::size_t b = pos; b < end;) {
+      const std::size_t sp = std::min(s.find(' ', b), end);
+      if (sp > b) t.push_back(s.substr(b, sp - b));
+      b = sp + 1;
+    }
+    pos = end + 1;
+    const std::string place = "line " + std::to_string(line);
+    std::vector<double> d;
+    bool numbers = true;
+    for (const std::string& x : t) {
+      char* stop = nullptr;
+      d.push_back(e < nv && d.size() < 3 ? std::strtod(x.c_str(), &stop) : double(std::strtoll(x.c_str(), &stop, 10)));
+      numbers = numbers && stop == x.c_str() + x.size();
+    }
+    if (!numbers) {
+      r.refusal = place + ": ";
+    } else if (e < nv) {
+      if (t.size() != 6) r.refusal = place + ": ";
+      for (int k = 0; k < 3 && r.refusal.empty(); ++k) r.xyz.push_back(d[std::size_t(k)]);
+      for (int k = 3; k < 6 && r.refusal.empty(); ++k) r.rgb.push_back(int(std::clamp(d[std::size_t(k)], 0.0, 255.0)));
+    } else if (d.empty() || d[0] < 0 || d[0] != double(t.size() - 1)) {
+      r.refusal = place + ": ";  // a list length that does not match the values on the line
+    } else {
+      ply_reference_face(r, std::vector<long long>(d.begin() + 1, d.end()), place, e - nv, nv);
+    }
+  }
+  return r;
+}
+
+void expect_ply_like_reference(const std::string& s, const PlyReference& expect, const std::string& what) {
+  PlyMesh p;
+  const auto refusal = io_test::io_refusal([&] { p = parse_ply_with_colours(s, "x.ply"); });
+  if (!expect.refusal.empty()) {
+    ASSERT_TRUE(refusal) << what << ": accepted, expected " << expect.refusal;
+    EXPECT_EQ(refusal->rfind("x.ply: " + expect.refusal, 0), 0u) << what << "\n  message:  " << *refusal
+                                                                   << "\n  expected: x.ply: " << expect.refusal;
+    return;
+  }
+  ASSERT_FALSE(refusal) << what << ": " << *refusal;
+  ASSERT_EQ(p.mesh.V.rows() * 3, Eigen::Index(expect.xyz.size())) << what;
+  ASSERT_EQ(p.mesh.F.rows() * 3, Eigen::Index(expect.tri.size())) << what;
+  ASSERT_EQ(p.colours.rows() * 3, Eigen::Index(expect.rgb.size())) << what;
+  for (Eigen::Index i = 0; i < p.mesh.V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(p.mesh.V(i, k), expect.xyz[std::size_t(3 * i + k)]) << what << " vertex " << i;
+      ASSERT_EQ(int(p.colours(i, k)), expect.rgb[std::size_t(3 * i + k)]) << what << " colour " << i;
+    }
+  for (Eigen::Index f = 0; f < p.mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(p.mesh.F(f, k), expect.tri[std::size_t(3 * f + k)]) << what << " triangle " << f;
+}
+
+}  // namespace
+
+TEST(Ply, CorruptedBinaryBodiesGiveWhatAnIndependentDecoderReads) {
+  // One or two corruptions per trial, each of one kind: a random body byte, a non-finite double over
+  // a vertex coordinate, a random face list length (0..5), a random face index (-2..#V+2).
+  const auto mesh = io_test::random_mesh<double>(8, 9, 2);
+  VertexColours c(8, 3);
+  for (int i = 0; i < 8; ++i) c.row(i) << std::uint8_t(30 * i), std::uint8_t(255 - 7 * i), std::uint8_t(i);
   std::mt19937 rng(1234);
-  for (const std::string& src : {hand_binary_ply(false), hand_binary_ply(true), encode_ply(io_test::random_mesh<double>(8, 9, 2), {.binary = false})})
+  const double non_finite[] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::quiet_NaN()};
+  int accepted = 0, refused = 0;
+  for (const bool big : {false, true}) {
+    const std::string src = encode_ply(mesh, {.binary = true, .big_endian = big, .vertex_colours = &c});
+    const std::size_t body = src.find("end_header\n") + 11, faces = body + 8 * 27;
+    ASSERT_EQ(src.size(), faces + 9 * 13);
     for (int trial = 0; trial < 400; ++trial) {
       std::string s = src;
-      std::uniform_int_distribution<std::size_t> at(0, s.size() - 1);
-      for (int k = 0; k < 2; ++k) s[at(rng)] = static_cast<char>(rng() & 0xff);
-      try {
-        const PlyMesh p = parse_ply_with_colours(s, "x.ply");
-        for (Eigen::Index f = 0; f < p.mesh.F.rows(); ++f)
-          for (int j = 0; j < 3; ++j) ASSERT_LT(p.mesh.F(f, j), p.mesh.V.rows());
-      } catch (const IoError&) {
+      const int corruptions = 1 + int(rng() % 2);
+      for (int k = 0; k < corruptions; ++k) {
+        const int f = int(rng() % 9);
+        switch (rng() % 4) {
+          case 0: s[body + rng() % (s.size() - body)] = static_cast<char>(rng() & 0xff); break;
+          case 1: {
+            std::string v;
+            io_detail::store<double>(v, non_finite[rng() % 3], big);
+            s.replace(body + 27 * (rng() % 8) + 8 * (rng() % 3), 8, v);
+            break;
+          }
+          case 2: s[faces + 13 * std::size_t(f)] = static_cast<char>(rng() % 6); break;
+          default: {
+            std::string v;
+            io_detail::store<std::int32_t>(v, int(rng() % 13) - 2, big);
+            s.replace(faces + 13 * std::size_t(f) + 1 + 4 * (rng() % 3), 4, v);
+          }
+        }
       }
+      const PlyReference expect = ply_binary_reference(s, body, 8, 9, big);
+      expect_ply_like_reference(s, expect, std::string(big ? "big" : "little") + "-endian trial " + std::to_string(trial));
+      ++(expect.refusal.empty() ? accepted : refused);
     }
+  }
+  // Both outcomes occurred often enough for the comparison to mean something (218 / 582 with these seeds).
+  EXPECT_GE(accepted, 100);
+  EXPECT_GE(refused, 100);
+}
+
+TEST(Ply, AsciiDigitCorruptionIsReadAsAnIndependentReaderReadsIt) {
+  // One body digit changed per trial: a coordinate, a colour (clamped), a list length or an index.
+  const auto mesh = io_test::random_mesh<double>(8, 9, 2);
+  VertexColours c(8, 3);
+  for (int i = 0; i < 8; ++i) c.row(i) << std::uint8_t(30 * i), std::uint8_t(255 - 7 * i), std::uint8_t(i);
+  const std::string src = encode_ply(mesh, {.binary = false, .vertex_colours = &c});
+  const std::size_t body = src.find("end_header\n") + 11;
+  const auto body_line = std::size_t(std::count(src.begin(), src.begin() + std::ptrdiff_t(body), '\n')) + 1;
+  // Digits of the vertex lines and of the face lines, drawn from each half of the time.
+  std::vector<std::size_t> digits[2];
+  std::size_t line = body_line;
+  for (std::size_t i = body; i < src.size(); ++i) {
+    if (std::isdigit(static_cast<unsigned char>(src[i]))) digits[line >= body_line + 8].push_back(i);
+    if (src[i] == '\n') ++line;
+  }
+  std::mt19937 rng(4321);
+  int accepted = 0, refused = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string s = src;
+    const auto& from = digits[trial % 2];
+    const std::size_t at = from[rng() % from.size()];
+    s[at] = static_cast<char>('0' + (s[at] - '0' + 1 + rng() % 9) % 10);
+    const PlyReference expect = ply_ascii_reference(s, body, body_line, 8, 9);
+    expect_ply_like_reference(s, expect, "digit at byte " + std::to_string(at));
+    ++(expect.refusal.empty() ? accepted : refused);
+  }
+  // Both outcomes occurred often enough for the comparison to mean something (313 / 87 with these seeds).
+  EXPECT_GE(accepted, 100);
+  EXPECT_GE(refused, 40);
 }

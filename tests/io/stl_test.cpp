@@ -1,9 +1,14 @@
 // STL reading and writing: hand-written files, binary/ASCII detection, round trips, truncation.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "io/io_test_util.hpp"
 #include "toothprep/io/stl.hpp"
@@ -123,32 +128,192 @@ TEST(Stl, EveryTruncationOfABinaryFileFailsCleanly) {
   }
 }
 
-TEST(Stl, EveryTruncationOfAnAsciiFileFailsOrGivesAPrefixOfTheTriangles) {
-  const std::string text = encode_stl(io_test::tetrahedron<double>(), false);
-  for (std::size_t n = 0; n < text.size(); ++n) {
-    try {
-      const auto m = parse_stl(std::string_view(text).substr(0, n), "cut.stl");
-      EXPECT_LE(m.F.rows(), 4) << "prefix " << n;
-    } catch (const IoError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("cut.stl: ", 0), 0u) << e.what();
+TEST(Stl, AsciiTruncationIsRefusedUntilEndsolidIsCompleteAndThenGivesTheWholeMesh) {
+  // An ASCII STL ends with the keyword 'endsolid' (its name after it is optional): every prefix that
+  // stops before the keyword's last letter is truncated, every longer one is the whole file.
+  const std::string text = encode_stl(io_test::random_mesh<double>(8, 6, 5), false);
+  const auto whole = parse_stl(text, "whole.stl");
+  ASSERT_EQ(whole.F.rows(), 6);
+  const std::size_t complete = text.rfind("endsolid") + std::strlen("endsolid");
+  for (std::size_t n = 0; n <= text.size(); ++n) {
+    TriMesh<double> m;
+    const auto refusal = io_test::io_refusal([&] { m = parse_stl(std::string_view(text).substr(0, n), "cut.stl"); });
+    if (n < complete) {
+      ASSERT_TRUE(refusal) << "prefix of " << n << " bytes (of " << text.size() << ") was accepted with " << m.F.rows() << " faces";
+      EXPECT_EQ(refusal->rfind("cut.stl: ", 0), 0u) << *refusal;
+    } else {
+      ASSERT_FALSE(refusal) << "prefix of " << n << " bytes: " << *refusal;
+      EXPECT_EQ(m.V, whole.V) << "prefix of " << n << " bytes";
+      EXPECT_EQ(m.F, whole.F) << "prefix of " << n << " bytes";
     }
   }
 }
 
-TEST(Stl, RandomByteCorruptionNeverEscapesAsAnythingButIoError) {
+namespace {
+
+/// What a binary STL holds, decoded here independently of the reader: the count at byte 80 and the
+/// 9 little-endian floats of triangle f at 84 + 50 f + 12 (normals and attribute bytes ignored).
+struct StlBinaryReference {
+  std::string refusal;           ///< the reader's message after "<name>: " for a file it must refuse
+  std::vector<float> xyz;        ///< 9 floats per triangle when the file is to be accepted
+};
+
+StlBinaryReference stl_binary_reference(const std::string& s) {
+  StlBinaryReference r;
+  std::uint32_t n = 0;
+  std::memcpy(&n, s.data() + 80, 4);
+  const std::uint64_t expected = 84 + 50 * std::uint64_t(n);
+  if (s.size() < expected) {
+    const std::uint64_t whole = (s.size() - 84) / 50;
+    r.refusal = "byte " + std::to_string(84 + 50 * whole) + ": file ends after " + std::to_string(whole) + " of " + std::to_string(n) +
+                " triangles (truncated binary STL)";
+    return r;
+  }
+  if (s.size() > expected) {
+    r.refusal = "byte " + std::to_string(expected) + ": " + std::to_string(s.size() - expected) + " bytes follow the " +
+                std::to_string(n) + " triangles the header declares";
+    return r;
+  }
+  for (std::uint32_t f = 0; f < n; ++f)
+    for (int c = 0; c < 9; ++c) {
+      const std::size_t at = 84 + 50 * std::size_t(f) + 12 + 4 * std::size_t(c);
+      float x;
+      std::memcpy(&x, s.data() + at, 4);
+      if (!std::isfinite(x)) {
+        r.refusal = "byte " + std::to_string(at) + ": triangle " + std::to_string(f) + " vertex " + std::to_string(c / 3) +
+                    " has a non-finite coordinate";
+        return r;
+      }
+      r.xyz.push_back(x);
+    }
+  return r;
+}
+
+}  // namespace
+
+TEST(Stl, CorruptedBinaryFilesGiveWhatAnIndependentDecoderReads) {
+  // Each trial makes three corruptions, each of one kind: a random byte anywhere, a non-finite float
+  // written over a random normal or vertex coordinate, or a random triangle count. The decoder above
+  // says whether the reader must accept (and then with exactly which coordinates) or refuse (and
+  // then naming which byte and problem).
   const std::string bin = encode_stl(io_test::random_mesh<double>(10, 12, 3));
-  const std::string text = encode_stl(io_test::random_mesh<double>(10, 12, 4), false);
   std::mt19937 rng(99);
-  for (const std::string* src : {&bin, &text})
-    for (int trial = 0; trial < 300; ++trial) {
-      std::string s = *src;
-      std::uniform_int_distribution<std::size_t> at(0, s.size() - 1);
-      for (int k = 0; k < 3; ++k) s[at(rng)] = static_cast<char>(rng() & 0xff);
-      try {
-        (void)parse_stl(s, "x.stl");
-      } catch (const IoError&) {
+  std::uniform_int_distribution<std::size_t> any_byte(0, bin.size() - 1), any_float(0, 12 * 12 - 1);
+  const float non_finite[] = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                              std::numeric_limits<float>::quiet_NaN()};
+  int accepted = 0, refused_value = 0, refused_size = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    std::string s = bin;
+    for (int k = 0; k < 3; ++k) {
+      switch (rng() % 3) {
+        case 0: s[any_byte(rng)] = static_cast<char>(rng() & 0xff); break;
+        case 1: {
+          const std::size_t slot = any_float(rng);  // 12 floats per triangle: the normal, then 3 vertices
+          std::memcpy(s.data() + 84 + 50 * (slot / 12) + 4 * (slot % 12), &non_finite[rng() % 3], 4);
+          break;
+        }
+        default: {
+          if (rng() % 4 != 0) break;  // a changed count makes every later check moot: keep it rarer
+          const auto n = static_cast<std::uint32_t>(rng() % 40);
+          std::memcpy(s.data() + 80, &n, 4);
+        }
       }
     }
+    const StlBinaryReference expect = stl_binary_reference(s);
+    TriMesh<double> m;
+    const auto refusal = io_test::io_refusal([&] { m = parse_stl(s, "x.stl"); });
+    if (!expect.refusal.empty()) {
+      ASSERT_TRUE(refusal) << "trial " << trial << ": accepted, expected " << expect.refusal;
+      EXPECT_EQ(refusal->rfind("x.stl: " + expect.refusal, 0), 0u) << "trial " << trial << "\n  message:  " << *refusal
+                                                                     << "\n  expected: x.stl: " << expect.refusal;
+      ++(expect.refusal.find("non-finite") != std::string::npos ? refused_value : refused_size);
+      continue;
+    }
+    ASSERT_FALSE(refusal) << "trial " << trial << ": " << *refusal;
+    ASSERT_EQ(m.V.rows() * 3, Eigen::Index(expect.xyz.size())) << "trial " << trial;
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(m.V(i, k), double(expect.xyz[std::size_t(3 * i + k)])) << "trial " << trial << " vertex " << i << " axis " << k;
+    ++accepted;
+  }
+  // Every outcome occurred often enough for the comparison to mean something.
+  EXPECT_GE(accepted, 60);
+  EXPECT_GE(refused_value, 60);
+  EXPECT_GE(refused_size, 60);
+}
+
+namespace {
+
+/// Vertices of a well-formed ASCII STL read independently of the reader: the three numbers after
+/// each 'vertex' keyword (strtod on whitespace-separated tokens).
+std::vector<double> stl_ascii_reference_vertices(const std::string& text) {
+  std::vector<std::string> tokens;
+  std::string t;
+  for (char c : text + '\n') {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      if (!t.empty()) tokens.push_back(t);
+      t.clear();
+    } else {
+      t += c;
+    }
+  }
+  std::vector<double> xyz;
+  for (std::size_t i = 0; i + 3 < tokens.size(); ++i)
+    if (tokens[i] == "vertex")
+      for (int k = 1; k <= 3; ++k) xyz.push_back(std::strtod(tokens[i + std::size_t(k)].c_str(), nullptr));
+  return xyz;
+}
+
+}  // namespace
+
+TEST(Stl, AsciiDigitCorruptionChangesThatNumberAndKeywordCorruptionNamesItsLine) {
+  const std::string text = encode_stl(io_test::random_mesh<double>(10, 12, 4), false);
+  std::vector<std::size_t> digits, keyword_letters;
+  std::vector<std::size_t> line_of(text.size());
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    line_of[i] = line;
+    if (text[i] == '\n') ++line;
+    if (std::isdigit(static_cast<unsigned char>(text[i]))) digits.push_back(i);
+  }
+  // The letters of the keywords: all-letter tokens between the first line and the name after the
+  // last 'endsolid' (the solid's name is free text; exponents are inside number tokens).
+  const std::size_t keywords_begin = text.find('\n') + 1, keywords_end = text.rfind("endsolid") + std::strlen("endsolid");
+  for (std::size_t b = keywords_begin; b < keywords_end;) {
+    std::size_t e = b;
+    while (e < keywords_end && !std::isspace(static_cast<unsigned char>(text[e]))) ++e;
+    bool letters = e > b;
+    for (std::size_t i = b; i < e; ++i) letters = letters && text[i] >= 'a' && text[i] <= 'z';
+    for (std::size_t i = b; letters && i < e; ++i) keyword_letters.push_back(i);
+    b = e + 1;
+  }
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string s = text;
+    const std::size_t at = digits[rng() % digits.size()];
+    s[at] = static_cast<char>('0' + (s[at] - '0' + 1 + rng() % 9) % 10);
+    const auto expected = stl_ascii_reference_vertices(s);
+    TriMesh<double> m;
+    const auto refusal = io_test::io_refusal([&] { m = parse_stl(s, "x.stl"); });
+    ASSERT_FALSE(refusal) << "digit at byte " << at << ": " << *refusal;
+    ASSERT_EQ(m.V.rows() * 3, Eigen::Index(expected.size()));
+    for (Eigen::Index i = 0; i < m.V.rows(); ++i)
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(m.V(i, k), expected[std::size_t(3 * i + k)]) << "digit at byte " << at;
+  }
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string s = text;
+    const std::size_t at = keyword_letters[rng() % keyword_letters.size()];
+    s[at] = '7';
+    std::size_t b = at, e = at;
+    while (b > 0 && !std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+    while (e < s.size() && !std::isspace(static_cast<unsigned char>(s[e]))) ++e;
+    const std::string token = s.substr(b, e - b);
+    const auto refusal = io_test::io_refusal([&] { (void)parse_stl(s, "x.stl"); });
+    ASSERT_TRUE(refusal) << "keyword '" << token << "' at byte " << at << " was accepted";
+    const std::string place = "x.stl: line " + std::to_string(line_of[at]) + ": expected '";
+    EXPECT_EQ(refusal->rfind(place, 0), 0u) << *refusal << "\n  expected to start with: " << place;
+    EXPECT_NE(refusal->find("found '" + token + "'"), std::string::npos) << *refusal;
+  }
 }
 
 TEST(Stl, MissingFileAndUnwritablePathNameThePath) {
