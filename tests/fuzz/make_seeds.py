@@ -212,6 +212,10 @@ add("toolpath_json", "four_points.json", json.dumps(toolpath(pts, flat, I4, [{"i
 taper = {"kind": "taper_round", "radius_mm": 0.4, "flute_length_mm": 6.0, "corner_radius_mm": 0.4, "half_angle_rad": 0.0523}
 Xr = [[c, -s, 0.0, 1.0], [s, c, 0.0, 2.0], [0.0, 0.0, 1.0, 3.0], [0.0, 0.0, 0.0, 1.0]]
 add("toolpath_json", "rotated_taper_no_protection.json", json.dumps(toolpath(pts[:2], taper, Xr, [])))
+# Only what the reader reads, compact: small inputs mutate fastest.
+required = ("format", "version", "tooth", "cutter", "X_ST", "safe_point_T", "points", "protection_points")
+small = {k: v for k, v in toolpath(pts[1:3], flat, I4, [{"index": 1, "penetration_mm": 0.5}]).items() if k in required}
+add("toolpath_json", "minimal.json", json.dumps(small, separators=(",", ":")))
 
 header = "index,segment,x,y,z,axis_x,axis_y,axis_z,yaw_x,yaw_y,yaw_z,feed_mm_s,time_s\n"
 csv_rows = "".join("%d,%s,%r,%r,%r,0,0,1,%r,%r,%r,%r,%r\n" % (i, p[6], p[0] + 10, p[1] - 5, p[2] + 2.5, p[3], p[4], p[5], p[7], p[8])
