@@ -20,8 +20,7 @@
 #include <string>
 #include <string_view>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
+#include <Eigen/Dense>
 
 #include "toothprep/mesh/tri_mesh.hpp"
 
