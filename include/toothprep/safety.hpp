@@ -6,4 +6,5 @@
 #include "toothprep/safety/collision_world.hpp"
 #include "toothprep/safety/obstacles.hpp"
 #include "toothprep/safety/path_clearance.hpp"
+#include "toothprep/safety/plan_safety.hpp"
 #include "toothprep/safety/yaw_search.hpp"
