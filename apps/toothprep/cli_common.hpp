@@ -13,8 +13,9 @@
 
 namespace toothprep::cli {
 
-/// Exit codes documented in docs/cli.md.
-enum Exit : int { ok = 0, input_error = 1, usage_error = 2, plan_infeasible = 3 };
+/// Exit codes documented in docs/cli.md (and in `toothprep --help`). 3 covers both a plan that cannot be
+/// made and one the safety gate blocks (plan) or a simulation that finds an unsafe result (simulate).
+enum Exit : int { ok = 0, input_error = 1, usage_error = 2, plan_infeasible = 3, plan_unsafe = 3, internal_error = 4 };
 
 /// Thrown by a subcommand whose plan cannot be carried out (tool cannot reach, no room for the cutter).
 class Infeasible : public std::runtime_error {

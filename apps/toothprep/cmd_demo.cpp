@@ -1,7 +1,9 @@
 // toothprep demo: the main job on bundled sample data — a phantom molar is generated, planned,
 // simulated and reported; then a real lower first molar (FDI 36, with its neighbours 35 and 37, from
 // tests/data/real) gets a designed preparation that is planned and simulated the same way. The plan
-// summaries and the predicted deviation tables are printed.
+// summaries, the safety verdicts and the predicted deviation tables are printed. The demo replaces its
+// own earlier output; a plan the safety gate blocks keeps its toolpath for study (never a program) and
+// is still simulated, and the demo then exits 3.
 
 #include "cli_common.hpp"
 #include "cli_util.hpp"
@@ -45,10 +47,15 @@ Action add_demo(CLI::App& app, Context& ctx) {
     job.outward = c.outward_S;
     job.bur = parse_cutter_spec("flat:d=1.0,l=4.0");
     job.out = dir / "plan";
+    job.force = true;
+    job.allow_unsafe = true;
+    SimulateOptions so;
+    so.resolution_mm = *res;
     say(ctx, "== plan\n");
     const auto plan = run_plan(ctx, job);
     say(ctx, "== simulate\n");
-    const auto sim = simulate_plan_dir(ctx, job.out, *res);
+    const auto sim = simulate_plan_dir(ctx, job.out, so);
+    bool safe = plan.safe && sim.safe;
     say(ctx, "== report: %s/plan/report.html\n", dir.string().c_str());
     nlohmann::json summary = {{"plan", plan.summary}, {"simulation", sim.summary}};
 
@@ -77,15 +84,20 @@ Action add_demo(CLI::App& app, Context& ctx) {
       rj.outward = design.outward;
       rj.bur = job.bur;
       rj.out = dir / "real36" / "plan";
+      rj.force = true;
+      rj.allow_unsafe = true;
       say(ctx, "== real molar: plan\n");
       const auto rplan = run_plan(ctx, rj);
       say(ctx, "== real molar: simulate\n");
-      const auto rsim = simulate_plan_dir(ctx, rj.out, *res);
+      const auto rsim = simulate_plan_dir(ctx, rj.out, so);
+      safe = safe && rplan.safe && rsim.safe;
       say(ctx, "== report: %s/real36/plan/report.html\n", dir.string().c_str());
       summary["real_molar"] = {{"design", design.summary}, {"plan", rplan.summary}, {"simulation", rsim.summary}};
     }
+    summary["safe"] = safe;
+    if (!safe) say(ctx, "== demo: at least one plan is blocked by the safety gate or unsafe in simulation (see above): exit 3\n");
     emit_json(ctx, summary);
-    return static_cast<int>(Exit::ok);
+    return static_cast<int>(safe ? Exit::ok : Exit::plan_unsafe);
   };
 }
 

@@ -57,6 +57,7 @@ Action add_evaluate(CLI::App& app, Context& ctx) {
       rep = simulation::evaluate_deviation<double>(design, prepared, Isometry3<double>::Identity());
     }
     DeviationTable t;
+    t.samples = rep.in_situ.stats.count;
     t.min_in_situ = rep.in_situ.stats.min_mm, t.max_in_situ = rep.in_situ.stats.max_mm;
     t.rmse_in_situ = rep.in_situ.stats.rmse_mm, t.p90_in_situ = rep.in_situ.stats.p90_abs_mm;
     t.min_best_fit = rep.best_fit.stats.min_mm, t.max_best_fit = rep.best_fit.stats.max_mm;

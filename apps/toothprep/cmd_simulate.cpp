@@ -8,12 +8,16 @@ namespace toothprep::cli {
 
 Action add_simulate(CLI::App& app, Context& ctx) {
   auto dir = std::make_shared<std::string>();
-  auto res = std::make_shared<double>(0.02);
+  auto opt = std::make_shared<SimulateOptions>();
   app.add_option("--plan", *dir, "a plan directory written by `toothprep plan`")->required();
-  app.add_option("--resolution", *res, "dexel spacing, mm")->capture_default_str();
-  return [&ctx, dir, res] {
-    emit_json(ctx, simulate_plan_dir(ctx, *dir, *res).summary);
-    return static_cast<int>(Exit::ok);
+  app.add_option("--resolution", opt->resolution_mm, "dexel spacing, mm")->capture_default_str();
+  app.add_option("--max-over-reduction", opt->max_over_reduction_mm,
+                 "unsafe when the prepared tooth lies deeper than this inside the design (in situ, away from protection points), mm")
+      ->capture_default_str();
+  return [&ctx, dir, opt] {
+    const auto out = simulate_plan_dir(ctx, *dir, *opt);
+    emit_json(ctx, out.summary);
+    return static_cast<int>(out.safe ? Exit::ok : Exit::plan_unsafe);
   };
 }
 

@@ -29,7 +29,9 @@ int main(int argc, char** argv) {
   using namespace toothprep::cli;
   CLI::App app{"toothprep " TOOTHPREP_VERSION
                ": coverage planning for robotic full-crown tooth preparation.\n"
-               "Units: millimetres, seconds, radians. Exit codes: 0 ok, 1 input error, 2 usage error, 3 plan infeasible."};
+               "Units: millimetres, seconds, radians. Exit codes: 0 ok; 1 input error (bad file, bad value, --out not empty);\n"
+               "2 usage error; 3 plan infeasible, or unsafe: plan blocked by the safety gate (no program.script) or simulate\n"
+               "finding a neighbour cut or over-reduction; 4 internal error."};
   app.set_version_flag("--version", std::string(TOOTHPREP_VERSION));
   app.require_subcommand(1);
   Context ctx;
@@ -64,7 +66,7 @@ int main(int argc, char** argv) {
     return input_error;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "toothprep: internal error: %s\n", e.what());
-    return 4;
+    return internal_error;
   }
   return usage_error;
 }

@@ -4,10 +4,13 @@
 
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <span>
 
 #include "cli_util.hpp"
+#include "out_dir.hpp"
 #include "report.hpp"
+#include "safety_report.hpp"
 #include "toothprep/io.hpp"
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/pose.hpp"
@@ -16,18 +19,9 @@
 
 namespace toothprep::cli {
 
-namespace {
-
-/// Without a measured registration the program is written for a nominal set-up (documented in
-/// docs/cli.md): the tooth 400 mm in front of the UR3e base along −y and 100 mm up, its outward
-/// direction pointing at the robot. Such a program is for the simulator, never a patient.
-Isometry3<double> nominal_X_BS(const Isometry3<double>& X_ST) {
-  Isometry3<double> X_BT = Isometry3<double>::Identity();
-  X_BT.translation() << 0, -400, 100;
-  return X_BT * X_ST.inverse();
-}
-
-}  // namespace
+/// Without a measured registration the program is written for the nominal set-up of
+/// safety::nominal_X_BS (documented in docs/cli.md). Such a program is for the simulator, never a patient.
+using safety::nominal_X_BS;
 
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
@@ -53,6 +47,9 @@ void write_report(const std::filesystem::path& dir, const std::string& title, co
 }
 
 PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
+  // The output folder first: refuse a non-empty one before spending the planning time.
+  OutputDir out(job.out, job.force);
+  const std::filesystem::path& dir = out.path();
   PlanOutcome res;
   AnalysisInputs<double> ai;
   ai.tooth = job.tooth;
@@ -85,55 +82,49 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   const auto robot = pose::ur3e<double>();
   const auto reach = pose::check_reachability(robot, std::span<const Isometry3<double>>(X_BF), std::span<const double>(times));
 
-  // Explicit collision check of the handpiece (bur, head, neck, body) against the scan, target excluded.
-  nlohmann::json collision = nullptr;
-  if (job.scan) {
-    safety::TargetExclusion ex;
-    ex.target_faces = job.scan_target_faces;
-    ex.target_mesh = job.original ? &*job.original : nullptr;
-    ex.finishing_line_S = res.plan.analysis.finishing_line.points;
-    ex.X_ST = tp.X_ST;
-    const auto obstacles = safety::obstacle_mesh(*job.scan, ex);
-    if (obstacles.mesh.F.rows() > 0) {
-      Progress cp("collisions");
-      cp.update(0);
-      const safety::CollisionWorld world(obstacles.mesh, hp);
-      const auto X_SH = pose::tool_poses_S(tp);
-      const auto clear = safety::check_path(world, std::span<const Isometry3<double>>(X_SH));
-      cp.update(1);
-      res.clearance_mm = clear.profile_mm;
-      double min_clear = std::numeric_limits<double>::infinity();
-      std::size_t at = 0;
-      for (std::size_t i = 0; i < clear.profile_mm.size(); ++i)
-        if (clear.profile_mm[i] < min_clear) min_clear = clear.profile_mm[i], at = i;
-      const auto solids = pose::handpiece_solids(hp);
-      nlohmann::json runs = nlohmann::json::array();
-      for (const auto& v : clear.violations)
-        runs.push_back({{"part", v.part < solids.size() ? solids[v.part].name : std::to_string(v.part)}, {"first", v.first}, {"last", v.last},
-                        {"min_distance_mm", v.min_distance_mm}, {"at", v.at}, {"collision", v.collision}});
-      collision = {{"collision_free", clear.collision_free()}, {"min_clearance_mm", min_clear}, {"at_point", at}, {"violations", runs},
-                   {"obstacle_faces", obstacles.mesh.F.rows()}};
-    }
-  }
+  // What may not be touched: the scan without the target tooth's crown (the tooth below its finishing
+  // line stays), plus the neighbouring crowns given on their own (docs/safety.md).
+  safety::ObstacleScene scene;
+  scene.scan = job.scan ? &*job.scan : nullptr;
+  scene.target = job.original ? &*job.original : nullptr;
+  scene.neighbours = job.neighbours ? &*job.neighbours : nullptr;
+  scene.target_faces = job.scan_target_faces;
+  scene.finishing_line_S = res.plan.analysis.finishing_line.points;
+  scene.X_ST = tp.X_ST;
+  scene.margin_band_mm = job.margin_band_mm;
+  scene.footprint_margin_mm = job.footprint_margin_mm;
+  const safety::SceneObstacles scene_ob = safety::scene_obstacles(scene);
+  const safety::ObstacleMesh* obstacles = scene_ob.any ? &scene_ob.obstacles : nullptr;
+  const std::string& target_rule = scene_ob.target_rule;
 
-  std::filesystem::create_directories(job.out);
-  write_toolpath_json((job.out / "toolpath.json").string(), tp);
-  write_toolpath_csv((job.out / "toolpath.csv").string(), tp);
-  write_mesh(job.out / "design.stl", job.prep);
-  if (job.scan) write_mesh(job.out / "scan.stl", *job.scan);
-  if (job.original) write_mesh(job.out / "original.stl", *job.original);
-  if (job.neighbours) write_mesh(job.out / "neighbours.stl", *job.neighbours);
+  // The gate.
+  Progress cp("safety checks");
+  cp.update(0);
+  res.safety = safety::plan_safety(job.prep, tp, obstacles, hp, &reach, job.safety);
+  cp.update(1);
+  res.safe = res.safety.safe();
+  res.clearance_mm = res.safety.clearance_mm;
+  const bool write_toolpath = res.safe || job.allow_unsafe;
+
+  if (write_toolpath) {
+    write_toolpath_json((dir / "toolpath.json").string(), tp);
+    write_toolpath_csv((dir / "toolpath.csv").string(), tp);
+  }
+  write_mesh(dir / "design.stl", job.prep);
+  if (job.scan) write_mesh(dir / "scan.stl", *job.scan);
+  if (job.original) write_mesh(dir / "original.stl", *job.original);
+  if (job.neighbours) write_mesh(dir / "neighbours.stl", *job.neighbours);
   {
-    std::ofstream f(job.out / "registration.txt");
+    std::ofstream f(dir / "registration.txt");
     f << "# X_BS: robot base <- scan, 4x4, translation in mm" << (nominal ? " (NOMINAL set-up, not a measured registration)" : "") << "\n";
     for (int r = 0; r < 4; ++r)
       f << X_BS.matrix()(r, 0) << " " << X_BS.matrix()(r, 1) << " " << X_BS.matrix()(r, 2) << " " << X_BS.matrix()(r, 3) << "\n";
   }
-  if (reach.ok() && !reach.poses.empty()) {
+  if (res.safe) {
     robot::StandaloneProgramOptions so;
     so.X_FC = hp.X_FH();
     so.header_comment = nominal ? "NOMINAL registration (tooth 400 mm in front of the base): for the simulator only" : "registration: " + *job.registration_path;
-    robot::write_script((job.out / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
+    robot::write_script((dir / "program.script").string(), robot::standalone_program(X_BH, feeds, reach.poses.front().q, so));
   }
 
   const auto& s = plan.summary;
@@ -141,6 +132,18 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   for (const auto& st : s.stages)
     if (st.points > 0) stages[std::string(to_string(st.segment))] = {{"points", st.points}, {"length_mm", st.length_mm}, {"time_s", st.time_s}};
   const auto& dg = plan.diagnostics;
+  nlohmann::json files = nlohmann::json::array({"plan.json", "report.html", "registration.txt", "design.stl"});
+  if (write_toolpath) files.insert(files.begin(), {"toolpath.json", "toolpath.csv"});
+  if (res.safe) files.insert(files.begin(), "program.script");
+  for (const auto& [f, has] : {std::pair{"scan.stl", bool(job.scan)}, {"original.stl", bool(job.original)}, {"neighbours.stl", bool(job.neighbours)}})
+    if (has) files.push_back(f);
+  nlohmann::json obstacle_info = nullptr;
+  if (obstacles)
+    obstacle_info = {{"faces", obstacles->mesh.F.rows()},
+                     {"target_identified_by", target_rule},
+                     {"target_faces_removed", obstacles->num_removed},
+                     {"target_faces_kept_below_finishing_line", obstacles->num_kept_below_margin},
+                     {"margin_band_mm", job.margin_band_mm}};
   res.summary = {{"design", job.prep_name},
                  {"tooth", std::string(to_string(job.tooth))},
                  {"bur", std::string(to_string(job.bur.kind)) + " d=" + std::to_string(2 * job.bur.radius_mm) + " mm"},
@@ -165,14 +168,23 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                    {"branch_change", reach.num_solution_changes}}},
                  {"max_joint_speed_ratio", reach.max_speed_ratio},
                  {"min_wrist_sin", reach.min_wrist_sin},
-                 {"collision_check", collision},
-                 {"out", job.out.string()}};
+                 {"obstacles", obstacle_info},
+                 {"safe", res.safe},
+                 {"safety", to_json(res.safety)},
+                 {"thresholds",
+                  {{"bur_clearance_mm", job.safety.bur_clearance_mm}, {"handpiece_clearance_mm", job.safety.handpiece_clearance_mm},
+                   {"design_tolerance_mm", job.safety.design_tolerance_mm}, {"max_points", job.safety.max_points}}},
+                 {"program_written", res.safe},
+                 {"files", files},
+                 {"out", out.target().string()}};
   {
-    std::ofstream f(job.out / "plan.json");
+    std::ofstream f(dir / "plan.json");
     f << res.summary.dump(2) << "\n";
+    if (!f) throw IoError((dir / "plan.json").string() + ": cannot write");
   }
-  write_report(job.out, "toothprep plan: " + job.prep_name, job.prep, job.scan ? &*job.scan : nullptr, nullptr, tp, res.clearance_mm,
+  write_report(dir, "toothprep plan: " + job.prep_name, job.prep, job.scan ? &*job.scan : nullptr, nullptr, tp, res.clearance_mm,
                res.summary, nullptr);
+  out.commit();
 
   say(ctx, "plan for %s (%s), bur %s\n", job.prep_name.c_str(), std::string(to_string(job.tooth)).c_str(),
       res.summary["bur"].get<std::string>().c_str());
@@ -184,30 +196,16 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
   say(ctx, "  UR3e: %s%s\n", reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
       nominal ? " (nominal registration)" : "");
-  if (!collision.is_null()) {
-    if (collision["collision_free"].get<bool>())
-      say(ctx, "  handpiece vs scan: collision-free, min clearance %.3f mm at point %zu\n", collision["min_clearance_mm"].get<double>(),
-          collision["at_point"].get<std::size_t>());
-    else
-      for (const auto& v : collision["violations"])
-        if (v["collision"].get<bool>())
-          say(ctx, "  WARNING: the %s touches the scan at points %zu..%zu (min distance %.3f mm at point %zu)\n",
-              v["part"].get<std::string>().c_str(), v["first"].get<std::size_t>(), v["last"].get<std::size_t>(),
-              v["min_distance_mm"].get<double>(), v["at"].get<std::size_t>());
-  }
-  if (!reach.ok()) {
-    // Say why, with counts: a user moves the set-up or the registration differently for each cause.
-    std::string why;
-    const std::pair<const char*, std::size_t> causes[] = {
-        {"no IK solution", reach.num_unreachable},  {"joint limit", reach.num_joint_limit}, {"wrist singular", reach.num_wrist_singular},
-        {"joint speed", reach.num_speed},           {"joint acceleration", reach.num_acceleration},
-        {"joint jump", reach.num_jumps},            {"IK branch change", reach.num_solution_changes}};
-    for (const auto& [name, n] : causes)
-      if (n > 0) why += (why.empty() ? "" : ", ") + std::string(name) + " at " + std::to_string(n) + " poses";
-    say(ctx, "  program.script was not written: first problem at pose %zu (%s)\n", reach.first_problem, why.c_str());
-  }
-  say(ctx, "  wrote %s/{toolpath.json,toolpath.csv,%sreport.html,plan.json}\n", job.out.string().c_str(),
-      reach.ok() ? "program.script," : "");
+  if (obstacles)
+    say(ctx, "  obstacles: %lld faces (target tooth identified by %s: %zu faces removed, %zu below the finishing line kept)\n",
+        static_cast<long long>(obstacles->mesh.F.rows()), target_rule.c_str(), obstacles->num_removed, obstacles->num_kept_below_margin);
+  print_verdict(ctx, "safety gate", res.safety);
+  std::string listed;
+  for (const auto& f : files) listed += (listed.empty() ? "" : ",") + f.get<std::string>();
+  say(ctx, "  wrote %s/{%s}\n", out.target().string().c_str(), listed.c_str());
+  if (!res.safe)
+    say(ctx, "  program.script was NOT written: the plan fails the safety gate%s\n",
+        write_toolpath ? " (toolpath files written for study: --allow-unsafe)" : " (give --allow-unsafe to keep the toolpath files for study)");
   return res;
 }
 

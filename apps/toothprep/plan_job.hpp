@@ -11,6 +11,7 @@
 #include "toothprep/core/tooth_kind.hpp"
 #include "toothprep/mesh/tri_mesh.hpp"
 #include "toothprep/planning/plan_preparation.hpp"
+#include "toothprep/safety/plan_safety.hpp"
 
 namespace toothprep::cli {
 
@@ -25,17 +26,26 @@ struct PlanJob {
   CutterSpec bur;
   std::optional<std::string> registration_path, handpiece_path;
   std::filesystem::path out;
-  bool check_collisions = true;
+  safety::PlanSafetyOptions safety;        ///< the gate's thresholds
+  double margin_band_mm = 0.1;             ///< the target tooth more than this below its finishing line is an obstacle
+  double footprint_margin_mm = 0.2;        ///< footprint crop (only when nothing else identifies the target in the scan)
+  bool allow_unsafe = false;               ///< a blocked plan still writes its toolpath files (never the program)
+  bool force = false;                      ///< replace a non-empty --out folder written by an earlier plan
 };
 
 struct PlanOutcome {
   PreparationPlan<double> plan;
+  safety::PlanSafety safety;
+  bool safe = false;                       ///< every check passed: program.script was written
   nlohmann::json summary;
   std::vector<double> clearance_mm;
 };
 
-/// Runs the job, writes DIR/{toolpath.json, toolpath.csv, program.script, report.html, plan.json,
-/// design.stl, scan.stl, original.stl}. Throws Infeasible for a plan that cannot be carried out.
+/// Runs the job and writes DIR/{plan.json, report.html, registration.txt, design.stl, scan.stl,
+/// original.stl, neighbours.stl} and, when every safety check passes, toolpath.json, toolpath.csv and
+/// program.script (toolpath files also with allow_unsafe; never the program of a blocked plan). The
+/// files are written into a temporary folder moved into place at the end. Throws Infeasible for a
+/// plan that cannot be made; returns safe = false for a plan the gate blocks.
 PlanOutcome run_plan(const Context& ctx, const PlanJob& job);
 
 /// Writes report.html for a plan directory (re-used by simulate to add the deviation table).

@@ -146,20 +146,61 @@ std::string svg_histogram(const DeviationTable& t) {
   return o.str();
 }
 
+/// The verdict block: a banner (red when blocked, green when every check passed) and the checks' table.
+std::string render_verdict(const nlohmann::json& v, const std::string& id, const std::string& what, const std::string& blocked_text,
+                           const std::string& safe_text) {
+  if (!v.is_object() || !v.contains("checks")) return {};
+  const bool safe = v.value("safe", false);
+  std::size_t failed = 0;
+  for (const auto& c : v["checks"]) failed += c.value("passed", false) ? 0 : 1;
+  std::ostringstream h;
+  h << "<div id='" << id << "' class='banner " << (safe ? "safe" : "blocked") << "' data-verdict='" << (safe ? "safe" : "blocked") << "'><strong>"
+    << esc(what) << ": " << (safe ? "SAFE" : "BLOCKED") << "</strong> &mdash; "
+    << esc(safe ? safe_text : std::to_string(failed) + " of " + std::to_string(v["checks"].size()) + " checks did not pass; " + blocked_text);
+  if (!safe)
+    for (const auto& c : v["checks"])
+      if (!c.value("passed", false)) h << "<br>" << esc(c.value("id", std::string())) << ": " << esc(c.value("message", std::string()));
+  h << "</div>\n<table class='verdict'><tr><th>check</th><th>status</th><th>value</th><th>limit</th><th>what</th><th>result</th></tr>";
+  for (const auto& c : v["checks"]) {
+    const bool ok = c.value("passed", false);
+    const std::string unit = c.value("unit", std::string());
+    const int prec = unit == "points" || unit == "poses" ? 0 : 4;
+    const auto num = [&](const nlohmann::json& x) { return x.is_number() ? fmt(x.get<double>(), prec) : std::string("-"); };
+    h << "<tr class='" << (ok ? "pass" : "fail") << "'><td>" << esc(c.value("id", std::string())) << "</td><td>" << esc(c.value("status", std::string()))
+      << "</td><td>" << num(c["value"]) << " " << esc(unit) << "</td><td>" << esc(c.value("limit", std::string())) << " "
+      << num(c["threshold"]) << "</td><td>" << esc(c.value("title", std::string())) << "</td><td>" << esc(c.value("message", std::string()))
+      << "</td></tr>";
+  }
+  h << "</table>\n";
+  return h.str();
+}
+
 }  // namespace
 
 std::string format_deviation_table(const DeviationTable& t) {
   std::ostringstream o;
-  char line[160];
-  std::snprintf(line, sizeof line, "%-26s %16s %16s\n", "Metric", "In-situ (mm)", "Best-fit (mm)");
+  char line[200];
+  auto rows = [&](const DeviationRows& r) {
+    const std::array<std::tuple<const char*, double, double>, 4> v{{{"Minimum signed error", r.min_in_situ, r.min_best_fit},
+                                                                    {"Maximum signed error", r.max_in_situ, r.max_best_fit},
+                                                                    {"Root mean square error", r.rmse_in_situ, r.rmse_best_fit},
+                                                                    {"90% absolute deviation", r.p90_in_situ, r.p90_best_fit}}};
+    for (const auto& [name, a, b] : v) {
+      std::snprintf(line, sizeof line, "%-26s %16.3f %16.3f\n", name, a, b);
+      o << line;
+    }
+  };
+  if (t.samples > 0) {
+    std::snprintf(line, sizeof line, "%-26s %16s %16s   (all %zu design samples)\n", "Metric", "In-situ (mm)", "Best-fit (mm)", t.samples);
+  } else {
+    std::snprintf(line, sizeof line, "%-26s %16s %16s\n", "Metric", "In-situ (mm)", "Best-fit (mm)");
+  }
   o << line;
-  const std::array<std::tuple<const char*, double, double>, 4> rows{{{"Minimum signed error", t.min_in_situ, t.min_best_fit},
-                                                                     {"Maximum signed error", t.max_in_situ, t.max_best_fit},
-                                                                     {"Root mean square error", t.rmse_in_situ, t.rmse_best_fit},
-                                                                     {"90% absolute deviation", t.p90_in_situ, t.p90_best_fit}}};
-  for (const auto& [name, a, b] : rows) {
-    std::snprintf(line, sizeof line, "%-26s %16.3f %16.3f\n", name, a, b);
+  rows(t);
+  for (const auto& v : t.variants) {
+    std::snprintf(line, sizeof line, "%s (%zu samples):\n", v.label.c_str(), v.samples);
     o << line;
+    rows(v);
   }
   return o.str();
 }
@@ -218,6 +259,9 @@ std::string render_report(const ReportInput& in) {
        "#view{width:100%;height:520px;border:1px solid #ccc;background:#f4f4f4;position:relative}"
        ".legend span{display:inline-block;width:12px;height:12px;margin:0 4px 0 12px;vertical-align:middle}"
        ".plot{display:block;margin:10px 0;border:1px solid #eee}"
+       ".banner{padding:10px 14px;margin:10px 0;border-radius:4px;color:#fff;font-size:15px}"
+       ".banner.blocked{background:#c62828}.banner.safe{background:#2e7d32}"
+       "table.verdict tr.fail td{background:#fde0e0}table.verdict tr.pass td{background:#e6f4e6}"
        "</style></head><body>\n";
   h << "<h1>" << esc(in.title) << "</h1>\n";
   h << "<p>Frames: everything is shown in the scan (input mesh) frame, millimetres. Generated by toothprep "
@@ -225,17 +269,32 @@ std::string render_report(const ReportInput& in) {
     << TOOTHPREP_VERSION
 #endif
     << ".</p>\n";
+  if (in.summary.is_object() && in.summary.contains("safety"))
+    h << render_verdict(in.summary["safety"], "safety-banner", "Safety gate", "no robot program (program.script) was written for this plan.",
+                        "every safety check passed; program.script was written.");
+  if (in.summary.is_object() && in.summary.contains("simulation_safety"))
+    h << render_verdict(in.summary["simulation_safety"], "simulation-banner", "Simulation",
+                        "the simulated preparation cuts what must stay.", "no neighbour is cut and no over-reduction beyond the limit.");
   h << "<h2>Summary</h2><table>";
   for (auto it = in.summary.begin(); it != in.summary.end(); ++it)
-    h << "<tr><th>" << esc(it.key()) << "</th><td>" << esc(it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) << "</td></tr>";
+    if (it.key() != "safety" && it.key() != "simulation_safety") h << "<tr><th>" << esc(it.key()) << "</th><td>" << esc(it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) << "</td></tr>";
   h << "</table>\n";
   if (in.deviation) {
     const auto& t = *in.deviation;
-    h << "<h2>Predicted deviation (simulated prepared tooth vs design)</h2><table><tr><th>Metric</th><th>In-situ frame (mm)</th><th>Best-fit frame (mm)</th></tr>";
-    h << "<tr><td>Minimum signed error</td><td>" << fmt(t.min_in_situ) << "</td><td>" << fmt(t.min_best_fit) << "</td></tr>";
-    h << "<tr><td>Maximum signed error</td><td>" << fmt(t.max_in_situ) << "</td><td>" << fmt(t.max_best_fit) << "</td></tr>";
-    h << "<tr><td>Root mean square error</td><td>" << fmt(t.rmse_in_situ) << "</td><td>" << fmt(t.rmse_best_fit) << "</td></tr>";
-    h << "<tr><td>90% absolute deviation</td><td>" << fmt(t.p90_in_situ) << "</td><td>" << fmt(t.p90_best_fit) << "</td></tr></table>";
+    auto rows = [&](const DeviationRows& r) {
+      h << "<tr><td>Minimum signed error</td><td>" << fmt(r.min_in_situ) << "</td><td>" << fmt(r.min_best_fit) << "</td></tr>";
+      h << "<tr><td>Maximum signed error</td><td>" << fmt(r.max_in_situ) << "</td><td>" << fmt(r.max_best_fit) << "</td></tr>";
+      h << "<tr><td>Root mean square error</td><td>" << fmt(r.rmse_in_situ) << "</td><td>" << fmt(r.rmse_best_fit) << "</td></tr>";
+      h << "<tr><td>90% absolute deviation</td><td>" << fmt(r.p90_in_situ) << "</td><td>" << fmt(r.p90_best_fit) << "</td></tr>";
+    };
+    h << "<h2>Predicted deviation (simulated prepared tooth vs design)</h2><table id='deviation'><tr><th>Metric</th><th>In-situ frame (mm)</th><th>Best-fit frame (mm)</th></tr>";
+    if (t.samples > 0) h << "<tr><th colspan='3'>all " << t.samples << " design samples</th></tr>";
+    rows(t);
+    for (const auto& v : t.variants) {
+      h << "<tr><th colspan='3'>" << esc(v.label) << " (" << v.samples << " samples)</th></tr>";
+      rows(v);
+    }
+    h << "</table>";
     h << "<p>Sign convention: positive = material left, negative = over-reduction (sign from the design's normal).</p>\n";
   }
   h << "<h2>3D view</h2><div class='legend'>Stages:";
@@ -252,6 +311,10 @@ std::string render_report(const ReportInput& in) {
     << svg_plot(clearance, "time (min)", "clearance (mm)", "Handpiece-to-scan clearance along the path (red: contact)");
   if (in.deviation) h << "<h2>Deviation histogram</h2>" << svg_histogram(*in.deviation);
   h << "\n<script id='scene-data' type='application/json'>" << scene.dump() << "</script>\n";
+  // Self-check of the verdict banner for tests and users: which verdict, drawn in which colour.
+  h << "<script>(function(){var b=document.getElementById('safety-banner');if(!b)return;"
+       "document.body.setAttribute('data-banner',b.getAttribute('data-verdict'));"
+       "document.body.setAttribute('data-banner-colour',getComputedStyle(b).backgroundColor);})();</script>\n";
   const std::string_view three = toothprep_three_js();
   if (!three.empty()) {
     // three.cjs assigns to `exports`; give it one and publish it as window.THREE.

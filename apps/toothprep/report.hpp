@@ -13,12 +13,23 @@
 
 namespace toothprep::cli {
 
-struct DeviationTable {
-  // Rows of the paper's Table I, mm.
+/// The rows of the paper's Table I, mm, in the two frames.
+struct DeviationRows {
   double min_in_situ = 0, max_in_situ = 0, rmse_in_situ = 0, p90_in_situ = 0;
   double min_best_fit = 0, max_best_fit = 0, rmse_best_fit = 0, p90_best_fit = 0;
+};
+
+struct DeviationTable : DeviationRows {
+  std::size_t samples = 0;                  ///< design samples in the main rows (0: not stated)
   std::vector<double> histogram_edges_mm;   ///< bin edges (n + 1)
   std::vector<double> histogram_counts;     ///< n counts (best-fit frame)
+  /// Further, labelled sets of the same rows over a subset of the samples (e.g. without the samples
+  /// near protection points), printed after the main rows.
+  struct Variant : DeviationRows {
+    std::string label;
+    std::size_t samples = 0;
+  };
+  std::vector<Variant> variants;
 };
 
 struct ReportInput {

@@ -5,8 +5,11 @@
 #include <chrono>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "cli_util.hpp"
 #include "plan_job.hpp"
+#include "safety_report.hpp"
 #include "toothprep/io.hpp"
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/simulation.hpp"
@@ -19,10 +22,8 @@ std::optional<TriMesh<double>> read_optional(const std::filesystem::path& p, con
   return read_checked_mesh(p, role);
 }
 
-DeviationTable table_of(const simulation::DeviationReport<double>& rep) {
-  DeviationTable t;
-  const auto& a = rep.in_situ.stats;
-  const auto& b = rep.best_fit.stats;
+DeviationRows rows_of(const simulation::DeviationStats<double>& a, const simulation::DeviationStats<double>& b) {
+  DeviationRows t;
   t.min_in_situ = a.min_mm;
   t.max_in_situ = a.max_mm;
   t.rmse_in_situ = a.rmse_mm;
@@ -31,17 +32,40 @@ DeviationTable table_of(const simulation::DeviationReport<double>& rep) {
   t.max_best_fit = b.max_mm;
   t.rmse_best_fit = b.rmse_mm;
   t.p90_best_fit = b.p90_abs_mm;
-  t.histogram_edges_mm.assign(b.histogram.edges_mm.begin(), b.histogram.edges_mm.end());
-  for (auto c : b.histogram.counts) t.histogram_counts.push_back(static_cast<double>(c));
   return t;
 }
+
+nlohmann::json rows_json(const DeviationRows& t) {
+  return {{"in_situ", {{"min", t.min_in_situ}, {"max", t.max_in_situ}, {"rmse", t.rmse_in_situ}, {"p90_abs", t.p90_in_situ}}},
+          {"best_fit", {{"min", t.min_best_fit}, {"max", t.max_best_fit}, {"rmse", t.rmse_best_fit}, {"p90_abs", t.p90_best_fit}}}};
+}
+
+nlohmann::json verdict_json(const SimulateOutcome& o) {
+  nlohmann::json j = to_json(o.verdict);
+  j["safe"] = o.safe;
+  return j;
+}
+
+/// The files a simulation writes into a plan folder.
+const char* const kSimulationFiles[] = {"simulated.stl", "deviation_map.ply", "deviation_map.ply.legend.txt", "simulation.json"};
 }  // namespace
 
-SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::path& dir, double resolution_mm) {
+SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::path& dir, const SimulateOptions& opt) {
+  namespace fs = std::filesystem;
+  const double resolution_mm = opt.resolution_mm;
   if (!(resolution_mm > 0.001 && resolution_mm <= 1.0))
     throw InputError("--resolution " + std::to_string(resolution_mm) + ": expected a dexel spacing in (0.001, 1] mm");
+  if (!(opt.max_over_reduction_mm >= 0) || !std::isfinite(opt.max_over_reduction_mm))
+    throw InputError("--max-over-reduction " + std::to_string(opt.max_over_reduction_mm) + ": expected a depth >= 0 mm");
   const auto tp_file = dir / "toolpath.json";
-  if (!std::filesystem::exists(tp_file)) throw IoError(tp_file.string() + ": no such file (is " + dir.string() + " a plan directory?)");
+  if (!fs::exists(tp_file)) {
+    if (fs::exists(dir / "plan.json"))
+      throw IoError(tp_file.string() + ": no such file: the safety gate blocked this plan, so its toolpath was not written "
+                                       "(plan again with --allow-unsafe to study it)");
+    throw IoError(tp_file.string() + ": no such file (is " + dir.string() + " a plan directory?)");
+  }
+  // No stale results: an earlier simulation's files go before anything is computed.
+  for (const char* f : kSimulationFiles) fs::remove(dir / f);
   const Toolpath<double> tp = read_toolpath_json(tp_file.string());
   const TriMesh<double> design = read_checked_mesh(dir / "design.stl", "design");
   const auto original = read_optional(dir / "original.stl", "original tooth");
@@ -70,26 +94,118 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   progress.update(1);
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const TriMesh<double> prepared_S = transformed(sim.prepared_T, tp.X_ST);
-  write_mesh(dir / "simulated.stl", prepared_S);
 
-  // Deviation: design samples against the simulated prepared tooth; protection points excluded.
-  simulation::EvaluationOptions<double> eo;
-  for (const auto& pp : tp.protection_points) eo.deviation.exclude_points.push_back(tp.p_S(pp.index));
-  eo.deviation.exclude_radius_mm = tp.cutter.radius_mm + 0.2;
-  const auto rep = simulation::evaluate_deviation<double>(design, prepared_S, Isometry3<double>::Identity(), eo);
+  // Deviation over all design samples (the paper's Table I), then the same rows without the samples
+  // near the protection points (where the plan trades conformity for the neighbours' safety).
+  const auto rep = simulation::evaluate_deviation<double>(design, prepared_S, Isometry3<double>::Identity());
+  std::vector<Vec3<double>> protect;
+  for (const auto& pp : tp.protection_points) protect.push_back(tp.p_S(pp.index));
+  const double exclude_r = tp.cutter.radius_mm + 0.2;
+  std::vector<char> used(rep.in_situ.signed_mm.size(), 1);
+  for (std::size_t s = 0; s < used.size(); ++s) {
+    const Vec3<double> p = rep.in_situ.points.row(static_cast<Eigen::Index>(s)).transpose();
+    for (const auto& q : protect)
+      if ((q - p).squaredNorm() <= exclude_r * exclude_r) { used[s] = 0; break; }
+  }
+  const simulation::DeviationOptions<double> dopt{};
+  const auto ex_in = simulation::deviation_stats(rep.in_situ.signed_mm, used, dopt.histogram_range_mm, dopt.histogram_bins);
+  const auto ex_bf = simulation::deviation_stats(rep.best_fit.signed_mm, used, dopt.histogram_range_mm, dopt.histogram_bins);
   SimulateOutcome out;
-  out.table = table_of(rep);
+  static_cast<DeviationRows&>(out.table) = rows_of(rep.in_situ.stats, rep.best_fit.stats);
+  out.table.samples = rep.in_situ.stats.count;
+  const auto& hist = rep.best_fit.stats.histogram;
+  out.table.histogram_edges_mm.assign(hist.edges_mm.begin(), hist.edges_mm.end());
+  for (auto c : hist.counts) out.table.histogram_counts.push_back(static_cast<double>(c));
+  DeviationTable::Variant ex;
+  static_cast<DeviationRows&>(ex) = rows_of(ex_in, ex_bf);
+  ex.samples = ex_in.count;
+  ex.label = "without samples within " + std::to_string(exclude_r).substr(0, 4) + " mm of the " + std::to_string(protect.size()) +
+             " protection points";
+  out.table.variants.push_back(ex);
   const AabbTree<double> tree(prepared_S);
   const auto map = simulation::deviation_map<double>(design, tree);
-  simulation::write_deviation_map_ply(dir / "deviation_map.ply", design, map);
 
+  // The simulation's verdict: nothing cut in the neighbours, no over-reduction beyond the limit away
+  // from the protection points.
   const auto& rm = sim.removal;
+  {
+    safety::SafetyCheck c;
+    c.id = "neighbour_intersection";
+    c.title = "the swept bur cuts nothing of the neighbouring teeth";
+    c.unit = "mm3";
+    c.threshold = 0;
+    c.value = rm.neighbour_intersection_mm3;
+    c.num_points = rm.neighbour_contact_points.size();
+    if (!rm.neighbours_checked) {
+      c.status = safety::CheckStatus::not_checked;
+      c.message = "not checked: the plan folder has no neighbours.stl";
+    } else if (rm.neighbour_intersection_mm3 > 0) {
+      c.status = safety::CheckStatus::failed;
+      c.message = "the bur cuts " + std::to_string(rm.neighbour_intersection_mm3) + " mm3 of the neighbouring teeth";
+      if (!rm.neighbour_contact_points.empty()) {
+        const std::size_t i = rm.neighbour_contact_points.front();
+        safety::SafetyLocation w;
+        w.first = w.last = w.at = i;
+        w.p_tip_S = tp.p_S(i);
+        w.segment = std::string(to_string(tp.points[i].segment));
+        w.part = "flute";
+        w.touches = "the neighbouring teeth";
+        w.collision = true;
+        c.where.push_back(w);
+        c.message += ", first at point " + std::to_string(i) + " (" + w.segment + ")";
+      }
+    } else {
+      c.status = safety::CheckStatus::passed;
+      c.message = "0 mm3 of the neighbouring teeth cut";
+    }
+    out.verdict.checks.push_back(c);
+  }
+  {
+    safety::SafetyCheck c;
+    c.id = "over_reduction";
+    c.title = "the prepared tooth lies no deeper inside the design than the limit (in situ, away from protection points)";
+    c.unit = "mm";
+    c.threshold = opt.max_over_reduction_mm;
+    c.value = std::max(0.0, -ex_in.min_mm);
+    std::size_t worst = 0;
+    double worst_v = 0;
+    for (std::size_t s = 0; s < used.size(); ++s)
+      if (used[s] && rep.in_situ.signed_mm[s] < -opt.max_over_reduction_mm) {
+        ++c.num_points;
+        if (rep.in_situ.signed_mm[s] < worst_v) worst_v = rep.in_situ.signed_mm[s], worst = s;
+      }
+    if (c.num_points == 0) {
+      c.status = safety::CheckStatus::passed;
+      c.message = "deepest over-reduction " + std::to_string(c.value).substr(0, 5) + " mm away from protection points (limit " +
+                  std::to_string(opt.max_over_reduction_mm).substr(0, 5) + " mm)";
+    } else {
+      c.status = safety::CheckStatus::failed;
+      const Vec3<double> p = rep.in_situ.points.row(static_cast<Eigen::Index>(worst)).transpose();
+      safety::SafetyLocation w;
+      w.value = -worst_v;
+      w.p_tip_S = p;
+      w.part = "prepared surface";
+      w.touches = "the design";
+      w.segment = "simulation";
+      c.where.push_back(w);
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "%zu design samples lie more than %.3f mm under the prepared surface, the deepest %.3f mm at (%.2f, %.2f, %.2f) mm",
+                    c.num_points, opt.max_over_reduction_mm, -worst_v, p.x(), p.y(), p.z());
+      c.message = buf;
+    }
+    out.verdict.checks.push_back(c);
+  }
+  // Unsafe when a check finds something; a check without its input (no neighbours.stl) is reported as
+  // not checked but does not make the simulation unsafe (the plan's gate already required obstacles).
+  out.safe = true;
+  for (const auto& c : out.verdict.checks) out.safe = out.safe && c.status != safety::CheckStatus::failed;
+
+  double max_mrr = 0;
+  for (double r : rm.mrr_mm3_s) max_mrr = std::max(max_mrr, r);
   nlohmann::json removed = nlohmann::json::object();
   for (int s = 0; s < 7; ++s)
     if (rm.removed_by_segment_mm3[std::size_t(s)] > 0)
       removed[std::string(to_string(static_cast<Segment>(s)))] = rm.removed_by_segment_mm3[std::size_t(s)];
-  double max_mrr = 0;
-  for (double r : rm.mrr_mm3_s) max_mrr = std::max(max_mrr, r);
   out.summary = {{"plan", dir.string()},
                  {"resolution_mm", resolution_mm},
                  {"stock", original ? "original tooth" : "box around the design"},
@@ -102,28 +218,49 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
                  {"simulation_s", sim_s},
                  {"deviation_convention", rep.convention},
                  {"samples_used", rep.in_situ.stats.count},
-                 {"deviation_mm",
-                  {{"in_situ", {{"min", out.table.min_in_situ}, {"max", out.table.max_in_situ}, {"rmse", out.table.rmse_in_situ}, {"p90_abs", out.table.p90_in_situ}}},
-                   {"best_fit", {{"min", out.table.min_best_fit}, {"max", out.table.max_best_fit}, {"rmse", out.table.rmse_best_fit}, {"p90_abs", out.table.p90_best_fit}}}}}};
-  std::ofstream(dir / "simulation.json") << out.summary.dump(2) << "\n";
+                 {"deviation_mm", rows_json(out.table)},
+                 {"deviation_mm_without_protection",
+                  {{"label", ex.label}, {"samples", ex.samples}, {"exclude_radius_mm", exclude_r}, {"rows", rows_json(ex)}}},
+                 {"max_over_reduction_mm", opt.max_over_reduction_mm},
+                 {"safe", out.safe},
+                 {"simulation_safety", verdict_json(out)}};
 
+  // Write everything into a temporary folder, then move each file into place.
+  const fs::path tmp = dir / (".simulate.tmp-" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() { std::error_code ec; fs::remove_all(p, ec); }
+  } cleanup{tmp};
+  write_mesh(tmp / "simulated.stl", prepared_S);
+  simulation::write_deviation_map_ply(tmp / "deviation_map.ply", design, map);
+  {
+    std::ofstream f(tmp / "simulation.json");
+    f << out.summary.dump(2) << "\n";
+    if (!f) throw IoError((dir / "simulation.json").string() + ": cannot write");
+  }
   nlohmann::json report_summary = out.summary;
-  if (std::filesystem::exists(dir / "plan.json")) {
+  if (fs::exists(dir / "plan.json")) {
     std::ifstream f(dir / "plan.json");
     report_summary = nlohmann::json::parse(f, nullptr, false);
     if (report_summary.is_discarded()) report_summary = nlohmann::json::object();
     report_summary["removed_mm3"] = rm.removed_total_mm3;
     report_summary["neighbour_intersection_mm3"] = rm.neighbour_intersection_mm3;
     report_summary["simulation_resolution_mm"] = resolution_mm;
+    report_summary["simulation_safety"] = verdict_json(out);
   }
   // A 0.02 mm simulation has millions of triangles: the report shows it only when it stays light.
   const TriMesh<double>* shown = prepared_S.F.rows() <= 400000 ? &prepared_S : nullptr;
-  write_report(dir, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, {}, report_summary,
+  write_report(tmp, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, {}, report_summary,
                &out.table);
+  for (const char* f : kSimulationFiles) fs::rename(tmp / f, dir / f);
+  fs::rename(tmp / "report.html", dir / "report.html");
 
   say(ctx, "simulated %s at %.3f mm in %.2f s: removed %.2f mm3; neighbour intersection %.4f mm3%s\n", dir.string().c_str(),
       resolution_mm, sim_s, rm.removed_total_mm3, rm.neighbour_intersection_mm3, rm.neighbours_checked ? "" : " (no neighbours given)");
   say(ctx, "predicted deviation (%s):\n%s", rep.convention.c_str(), format_deviation_table(out.table).c_str());
+  print_verdict(ctx, "simulation", out.verdict);
   return out;
 }
 
