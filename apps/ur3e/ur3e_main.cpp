@@ -6,9 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/pose/handpiece.hpp"
@@ -69,6 +72,16 @@ std::string fmt_pose(const Isometry3<double>& X) {
 /// (scan frame, axis and yaw per row).
 RobotPath load_path(const fs::path& dir, const Isometry3<double>& X_BS, std::vector<double>& feeds,
                     std::string& source) {
+  // A plan folder of `toothprep plan` carries the safety gate's verdict: a blocked plan (whose toolpath
+  // --allow-unsafe kept for study) is neither scripted nor executed (docs/safety.md).
+  if (fs::exists(dir / "plan.json")) {
+    std::ifstream f(dir / "plan.json");
+    const auto j = nlohmann::json::parse(f, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw InputError((dir / "plan.json").string() + ": not valid JSON");
+    if (!(j.contains("safe") && j["safe"].is_boolean() && j["safe"].get<bool>()))
+      throw InputError((dir / "plan.json").string() +
+                       ": this plan did not pass toothprep's safety gate (see its report.html); it is neither scripted nor executed");
+  }
   RobotPath p;
   if (fs::exists(dir / "toolpath.json")) {
     source = (dir / "toolpath.json").string();
