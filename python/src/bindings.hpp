@@ -50,5 +50,6 @@ void bind_analysis(py::module_& m);
 void bind_planning(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_phantom(py::module_& m);
+void bind_safety(py::module_& m);
 
 }  // namespace toothprep::python

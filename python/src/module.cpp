@@ -12,4 +12,5 @@ PYBIND11_MODULE(toothprep, m) {
   toothprep::python::bind_planning(m);
   toothprep::python::bind_simulation(m);
   toothprep::python::bind_phantom(m);
+  toothprep::python::bind_safety(m);
 }

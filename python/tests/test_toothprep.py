@@ -76,3 +76,44 @@ def test_bad_arrays_are_rejected():
         tp.analyse(np.zeros((3, 2)), np.zeros((1, 3), dtype=np.int32))
     with pytest.raises(ValueError):
         tp.boundary_loops(np.zeros((3, 3)), np.array([[0, 1, 5]], dtype=np.int32))
+
+
+def test_plan_safety_verdict_is_one_structured_result(molar):
+    """The phantom molar between its neighbours: the gate's checks, each with status, value and limit. With
+    a bur clearance no plan between neighbours 0.2 mm away can keep (5 mm), the bur check fails and names the
+    part, the points and the distance; without a scan the clearance cannot be checked, which also blocks."""
+    V, F = molar["prepared"]
+    plan = tp.plan(V, F, tooth="molar", outward=molar["outward"], original=molar["unprepared"])
+    s = tp.check_plan(plan, V, F, scan=molar["scan"], original=molar["unprepared"], neighbours=molar["neighbours"])
+    ids = [c.id for c in s.checks]
+    assert ids == ["plan_size", "reachable", "non_cutting_moves", "cutting_depth", "shank_design", "bur_clearance",
+                   "handpiece_clearance"]
+    for c in s.checks:
+        assert c.status in ("passed", "failed", "not checked")
+        assert c.limit in ("at most", "at least")
+        assert c.message
+    assert s["plan_size"].value == len(plan)
+    assert s["bur_clearance"].threshold == pytest.approx(0.05)
+    assert s["handpiece_clearance"].threshold == pytest.approx(0.5)
+    assert len(s.clearance_mm) == len(plan)
+    d = s.to_dict()
+    assert d["safe"] == s.safe and len(d["checks"]) == 7
+    assert bool(s) == s.safe
+    with pytest.raises(KeyError):
+        s["no_such_check"]
+    # Without a scan or neighbours nothing outside the tooth is known: not checked, and that blocks.
+    bare = tp.check_plan(plan, V, F)
+    assert bare["bur_clearance"].status == "not checked"
+    assert not bare.safe
+    assert any(c.id == "bur_clearance" for c in bare.blocking)
+    # Tight thresholds: a 5 mm bur clearance cannot hold between two neighbours 0.2 mm away.
+    tight = tp.check_plan(plan, V, F, scan=molar["scan"], original=molar["unprepared"], neighbours=molar["neighbours"],
+                          bur_clearance_mm=5.0)
+    c = tight["bur_clearance"]
+    assert c.status == "failed" and not tight.safe
+    assert c.value < 5.0 and c.points > 0 and c.runs >= 1
+    w = c.where[0]
+    assert w.part in ("flute", "shank")
+    assert w.first <= w.at <= w.last < len(plan)
+    np.testing.assert_allclose(w.tip_S, plan.points[w.at], atol=1e-9)
+    assert "closer than 5.000 mm" in c.message
