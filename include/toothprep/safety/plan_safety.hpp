@@ -737,12 +737,13 @@ PlanSafety plan_safety(const M& design_S, const Toolpath<double>& path, const Ob
     c.status = CheckStatus::failed;
     const auto& w = c.where.front();
     const double axis_inside = w.part == "shank" ? shank_r : cutter_max_radius<double>(path.cutter);
-    std::string how = !w.collision         ? fmt("comes within %.3f mm of", w.value)
-                      : w.depth_mm <= 0    ? std::string("touches")
-                      : w.depth_mm >= axis_inside - 1e-9 ? fmt("cuts into (its axis inside, at least %.3f mm deep)", w.depth_mm)
-                                                         : fmt("cuts %.3f mm into", w.depth_mm);
+    const bool deep = w.collision && w.depth_mm >= axis_inside - 1e-9;
+    std::string how = !w.collision      ? fmt("comes within %.3f mm of", w.value)
+                      : w.depth_mm <= 0 ? std::string("touches")
+                      : deep            ? fmt("cuts at least %.3f mm into", w.depth_mm)
+                                        : fmt("cuts %.3f mm into", w.depth_mm);
     c.message = fmt("%zu runs (%zu points) closer than %.3f mm; worst: the %s ", c.num_runs, c.num_points, c.threshold, w.part.c_str()) + how +
-                " " + w.touches + " " + detail::where_text(w);
+                " " + w.touches + (deep ? " (its axis inside)" : "") + " " + detail::where_text(w);
   };
   auto to_locations = [&](const CollisionWorld& w, const std::vector<detail::PartFinding>& fs, bool is_design,
                           std::vector<SafetyLocation>& locs) {
