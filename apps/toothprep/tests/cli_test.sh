@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the toothprep CLI as a user meets it: exit codes, messages that name the file,
-# a phantom planned and simulated, the exact CSV header, and the report rendered in headless Chromium.
+# a phantom planned and simulated, the exact CSV header, the safety gate (no robot program for an unsafe
+# plan, exit 3), atomic output folders, and the report rendered in headless Chromium with its verdict banner.
 set -u
 exe="$1"; data="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
@@ -16,6 +17,10 @@ expect_text() {  # expect_text NAME TEXT
 }
 
 check help 0 "$exe" --help
+# Every exit code the CLI returns is listed in its help (and in docs/cli.md).
+for code in "0 ok" "1 input error" "2 usage error" "3 plan infeasible, or unsafe" "4 internal error"; do expect_text help "$code"; done
+check plan_help 0 "$exe" plan --help
+for opt in --bur-clearance --handpiece-clearance --design-tolerance --max-points --margin-band --allow-unsafe --force; do expect_text plan_help "$opt"; done
 check no_subcommand 2 "$exe"
 check unknown_option 2 "$exe" plan --bogus
 check bad_tooth 2 "$exe" plan --prep x.stl --tooth wisdom --out "$work/x"
@@ -34,9 +39,22 @@ expect_text inspect '"tool_axis"'
 check plan 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" --original "$work/case/unprepared.stl" \
   --tooth molar --outward 0,1,0 --out "$work/plan" --json
 expect_text plan '"time_s"'
-for f in toolpath.json toolpath.csv report.html plan.json; do
+expect_text plan '"safe": true'
+for f in toolpath.json toolpath.csv program.script report.html plan.json; do
   [ -s "$work/plan/$f" ] || { echo "FAIL plan: $f missing"; fail=1; }
 done
+ls -a "$work" | grep -q '^\.plan\.' && { echo "FAIL plan: a temporary folder was left beside --out"; fail=1; }
+# A non-empty --out is refused without --force (nothing is planned, the earlier run stays whole) …
+check out_not_empty 1 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" --original "$work/case/unprepared.stl" \
+  --tooth molar --outward 0,1,0 --out "$work/plan"
+expect_text out_not_empty "not empty"
+expect_text out_not_empty "--force"
+[ -s "$work/plan/program.script" ] || { echo "FAIL out_not_empty: the earlier run's program.script was touched"; fail=1; }
+# … and --force never deletes a folder toothprep did not write.
+mkdir -p "$work/precious"; echo keep > "$work/precious/notes.txt"
+check force_foreign 1 "$exe" plan --prep "$work/case/prepared.stl" --tooth molar --outward 0,1,0 --out "$work/precious" --force
+expect_text force_foreign "refusing to delete"
+[ -s "$work/precious/notes.txt" ] || { echo "FAIL force_foreign: a foreign file was deleted"; fail=1; }
 header=$(head -1 "$work/plan/toolpath.csv")
 [ "$header" = "index,segment,x,y,z,axis_x,axis_y,axis_z,yaw_x,yaw_y,yaw_z,feed_mm_s,time_s" ] || { echo "FAIL csv header: $header"; fail=1; }
 check simulate 0 "$exe" simulate --plan "$work/plan" --resolution 0.08 --json
@@ -59,11 +77,76 @@ check design_three_neighbours 1 "$exe" design --unprepared "$real/Ref_Mesh_Tag=0
 expect_text design_three_neighbours "at most two"
 check design_open_prep 1 "$exe" design --unprepared "$work/case/prepared.stl" --out "$work/x"
 outward=$(python3 -c "import json,sys; print(','.join(str(v) for v in json.load(open(sys.argv[1]))['outward']['direction']))" "$work/design/design.json")
-check plan_real 0 "$exe" plan --prep "$work/design/prepared.stl" --scan "$work/design/scan.stl" --original "$work/design/unprepared.stl" \
-  --neighbours "$work/design/neighbours.stl" --tooth molar --outward "$outward" --out "$work/plan_real"
+# The real molar plans (reachable) and the gate decides: exit 0 with program.script, or exit 3 with the
+# reason and no program — never a program with a failed check.
+"$exe" plan --prep "$work/design/prepared.stl" --scan "$work/design/scan.stl" --original "$work/design/unprepared.stl" \
+  --neighbours "$work/design/neighbours.stl" --tooth molar --outward "$outward" --out "$work/plan_real" >"$work/plan_real.log" 2>&1
+rc=$?
+if [ $rc = 0 ] && [ -s "$work/plan_real/program.script" ] && grep -q "PASSED" "$work/plan_real.log"; then echo "ok   plan_real (safe: program written)"
+elif [ $rc = 3 ] && [ ! -e "$work/plan_real/program.script" ] && grep -q "FAILED" "$work/plan_real.log"; then
+  echo "ok   plan_real (blocked: $(grep -c 'FAILED' "$work/plan_real.log") checks failed, no program)"
+else echo "FAIL plan_real: exit $rc, program.script $( [ -e "$work/plan_real/program.script" ] && echo present || echo absent)"; head -30 "$work/plan_real.log"; fail=1; fi
 expect_text plan_real "every pose reachable"
 check simulate_not_a_plan 1 "$exe" simulate --plan "$work/case"
 expect_text simulate_not_a_plan "toolpath.json"
+
+# The gate on real anatomy: the lower first premolar FDI 34 between its neighbours 33 and 35 (bundled
+# crowns). The current planner keeps the bur inside the finishing line, which here comes within the
+# bur clearance of the neighbours: the plan is blocked, exit 3, and no robot program exists afterwards —
+# also not the one an earlier run left in the same folder (replaced with --force).
+ant="$data/real/sjtu-case0-lower-anterior"
+check design_34 0 "$exe" design --unprepared "$ant/Ref_Mesh_Tag=0_FDI=34.obj" \
+  --neighbours "$ant/Ref_Mesh_Tag=0_FDI=33.obj,$real/Ref_Mesh_Tag=0_FDI=35.obj" --tooth premolar --out "$work/design34"
+ow34=$(python3 -c "import json,sys; print(','.join(str(v) for v in json.load(open(sys.argv[1]))['outward']['direction']))" "$work/design34/design.json")
+cp -r "$work/plan" "$work/plan34"   # an earlier, safe run's folder: program.script, simulated.stl, simulation.json …
+plan34=(plan --prep "$work/design34/prepared.stl" --scan "$work/design34/scan.stl" --original "$work/design34/unprepared.stl"
+  --neighbours "$work/design34/neighbours.stl" --tooth premolar --outward "$ow34")
+check plan_unsafe 3 "$exe" "${plan34[@]}" --out "$work/plan34" --force
+expect_text plan_unsafe "BLOCKED"
+expect_text plan_unsafe "FAILED"
+expect_text plan_unsafe "program.script was NOT written"
+for f in program.script toolpath.json toolpath.csv simulated.stl simulation.json deviation_map.ply; do
+  [ -e "$work/plan34/$f" ] && { echo "FAIL plan_unsafe: $f exists after a blocked plan"; fail=1; }
+done
+for f in plan.json report.html; do [ -s "$work/plan34/$f" ] || { echo "FAIL plan_unsafe: $f missing"; fail=1; }; done
+python3 - "$work/plan34/plan.json" <<'PY' || fail=1
+import json, sys
+p = json.load(open(sys.argv[1]))
+s = p["safety"]
+bad = [c for c in s["checks"] if not c["passed"]]
+ok = p["safe"] is False and s["safe"] is False and bad and not p["program_written"]
+for c in bad:
+    ok = ok and c["message"] and c["status"] in ("failed", "not checked")
+    for w in c["where"]:
+        ok = ok and w["first"] <= w["at"] <= w["last"] < p["points"] and len(w["tip_S"]) == 3 and w["part"]
+if not ok:
+    print("FAIL plan_unsafe: plan.json does not carry the verdict:", json.dumps(s)[:600])
+    sys.exit(1)
+PY
+check simulate_blocked 1 "$exe" simulate --plan "$work/plan34"
+expect_text simulate_blocked "blocked"
+# --allow-unsafe keeps the toolpath for study, never the program; simulate then finds the neighbour cut.
+check plan_allow_unsafe 3 "$exe" "${plan34[@]}" --out "$work/plan34u" --allow-unsafe
+[ -s "$work/plan34u/toolpath.json" ] || { echo "FAIL plan_allow_unsafe: toolpath.json missing"; fail=1; }
+[ -e "$work/plan34u/program.script" ] && { echo "FAIL plan_allow_unsafe: program.script written"; fail=1; }
+# The executor refuses a plan the gate blocked, even with its toolpath on disk.
+ur3e="$(dirname "$exe")/../ur3e/toothprep-ur3e"
+if [ -x "$ur3e" ]; then
+  check ur3e_refuses_unsafe 2 "$ur3e" --plan "$work/plan34u" --registration "$work/plan34u/registration.txt"
+  expect_text ur3e_refuses_unsafe "safety gate"
+  [ -e "$work/plan34u/program.script" ] && { echo "FAIL ur3e_refuses_unsafe: program.script written"; fail=1; }
+fi
+check simulate_unsafe 3 "$exe" simulate --plan "$work/plan34u" --resolution 0.05 --json
+expect_text simulate_unsafe '"neighbour_intersection"'
+expect_text simulate_unsafe "FAILED"
+python3 - "$work/plan34u/simulation.json" <<'PY' || fail=1
+import json, sys
+s = json.load(open(sys.argv[1]))
+c = {k["id"]: k for k in s["simulation_safety"]["checks"]}
+if not (s["safe"] is False and s["neighbour_intersection_mm3"] > 0 and not c["neighbour_intersection"]["passed"]
+        and "deviation_mm_without_protection" in s and s["deviation_mm_without_protection"]["samples"] <= s["samples_used"]):
+    print("FAIL simulate_unsafe: simulation.json", json.dumps(s)[:600]); sys.exit(1)
+PY
 
 # The report renders in headless Chromium without errors and draws a non-blank 3D view.
 chrome=$(command -v chromium || command -v chromium-browser || true)
@@ -82,5 +165,14 @@ else
     echo "FAIL report: the page logged errors"; grep -E 'Uncaught|CONSOLE' "$work/chrome.log" | head; fail=1
   fi
   [ $fail -eq 0 ] && echo "ok   report ($colours colours in the 3D view)"
+  grep -q 'data-banner="safe"' "$work/dom.html" && grep -q 'data-banner-colour="rgb(46, 125, 50)"' "$work/dom.html" \
+    || { echo "FAIL report: the safe plan's report has no green banner"; fail=1; }
+  # The blocked plan's report shows a red banner naming the failed checks.
+  "$chrome" --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader --use-angle=swiftshader --disable-background-networking \
+    --disable-component-update --disable-sync --no-first-run --user-data-dir="$work/chrome" --virtual-time-budget=15000 \
+    --dump-dom "file://$work/plan34/report.html" >"$work/dom34.html" 2>"$work/chrome34.log"
+  if grep -q 'data-banner="blocked"' "$work/dom34.html" && grep -q 'data-banner-colour="rgb(198, 40, 40)"' "$work/dom34.html" \
+     && grep -q 'Safety gate: BLOCKED' "$work/dom34.html"; then echo "ok   report banner (red: blocked, green: safe)"
+  else echo "FAIL report: the blocked plan's report has no red banner"; grep -o 'data-banner[a-z-]*="[^"]*"' "$work/dom34.html"; fail=1; fi
 fi
 exit $fail
