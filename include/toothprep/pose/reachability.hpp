@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Reachability of a 6-DOF handpiece path by an arm (`RobotModel`, e.g. the UR3e): one IK branch
+/// Reachability of a 6-DOF handpiece path by an arm (any `RobotModel`: the UR3e, UR5e, UR10e, a DH
+/// or calibrated arm — pose/robot_spec.hpp checks a model chosen by name): one IK branch
 /// followed continuously along the path, joint limits, joint speeds and accelerations at the planned
 /// time stamps against the arm's limits, and a wrist-singularity margin; a report per pose and a summary.
 ///
@@ -9,7 +10,9 @@
 /// pose the solution nearest to the previous configuration is taken among all valid solutions
 /// (joint by joint modulo 2π within the limits, so wrist 3 — or any joint — wraps instead of spinning
 /// back), which keeps the motion continuous across the places where the analytic branch tags swap
-/// (q5 through 0). A step larger than `max_joint_step_rad` is a discontinuity (`jump`).
+/// (q5 through 0). A model with a seeded inverse (`SeededInverse`, e.g. `DhModel`) instead refines the
+/// previous configuration (the continuous solution by construction; the full inverse only where that
+/// fails). A step larger than `max_joint_step_rad` is a discontinuity (`jump`).
 ///
 /// Finite differences: qd_i = (q_i − q_{i−1})/(t_i − t_{i−1}) (backward; 0 at the first pose),
 /// qdd_i = (qd_{i+1} − qd_i)/((t_{i+1} − t_{i−1})/2) (central; 0 at the ends). Steps with
@@ -106,14 +109,27 @@ void follow_path(const R& robot, std::span<const Isometry3<typename R::Scalar>> 
   out.assign(X_BF.size(), PoseReach<S>{});
   std::optional<JointVector<S>> prev;
   for (std::size_t i = 0; i < X_BF.size(); ++i) {
-    const auto sols = inverse(robot, X_BF[i]);
     auto& pr = out[i];
     int best = -1;
     S best_d = std::numeric_limits<S>::infinity();
     JointVector<S> best_q = JointVector<S>::Zero();
     bool best_in = false;
+    if constexpr (SeededInverse<R>) {
+      // A numerical model continues from the previous configuration (the continuous solution).
+      if (prev) {
+        const auto s = inverse_near(robot, X_BF[i], *prev);
+        if (s.valid) {
+          best = s.branch.id();
+          best_q = s.q;
+          best_in = inner.within(best_q);
+          best_d = joint_distance(best_q, *prev);
+        }
+      }
+    }
+    const bool continued = best >= 0;
+    const auto sols = continued ? decltype(inverse(robot, X_BF[i])){} : inverse(robot, X_BF[i]);
     int k = 0;
-    for (auto it = sols.begin(); it != sols.end(); ++it, ++k) {
+    for (auto it = sols.begin(); it != sols.end() && !continued; ++it, ++k) {
       if (!it->valid) continue;
       if (!prev && k != start) continue;
       const JointVector<S> ref = prev ? *prev : (opt.q_start ? *opt.q_start : JointVector<S>::Zero());

@@ -2,8 +2,11 @@
 /// \file
 /// The `RobotModel` concept: what header-only planning and safety code asks of a 6-axis arm
 /// (forward and inverse kinematics, joint position, speed and acceleration limits, the flange).
-/// `UrModel` (pose/ur_kinematics.hpp) is the built-in model; another arm plugs in by providing the
-/// same free functions, found by argument-dependent lookup, in its own namespace.
+/// Built-in models: `UrModel` (analytic UR kinematics: pose/ur_kinematics.hpp for the UR3e,
+/// pose/ur_models.hpp for the UR5e and UR10e) and `DhModel` (any 6R arm from a DH table with a numerical
+/// inverse, including a UR arm's factory calibration: pose/dh_model.hpp, pose/ur_calibration.hpp).
+/// Another arm plugs in by providing the same free functions, found by argument-dependent lookup, in
+/// its own namespace; pose/robot_spec.hpp picks a built-in one by name.
 ///
 /// Units: millimetres and radians inside, as everywhere in the library; joint speeds in rad/s and
 /// accelerations in rad/s². Convert to metres only at the robot boundary (`mm_to_m`).
@@ -103,6 +106,17 @@ concept RobotModel = requires(const R& r, const JointVector<typename R::Scalar>&
   { inverse(r, X_BF).begin()->q } -> std::convertible_to<JointVector<typename R::Scalar>>;
   { inverse(r, X_BF).begin()->valid } -> std::convertible_to<bool>;
   { joint_limits(r) } -> std::convertible_to<JointLimits<typename R::Scalar>>;
+};
+
+/// A model that can also solve the inverse continuously from a nearby configuration:
+/// `inverse_near(r, X_BF, q_ref) -> IkSolution<S>` (the solution continuous with q_ref, joint values
+/// not wrapped). Path followers (reachability, trajectory) use it instead of picking among all
+/// branches when it is available — one refinement per pose instead of a full solve for a numerical model.
+template <class R>
+concept SeededInverse = RobotModel<R> && requires(const R& r, const JointVector<typename R::Scalar>& q,
+                                                  const Isometry3<typename R::Scalar>& X_BF) {
+  { inverse_near(r, X_BF, q).q } -> std::convertible_to<JointVector<typename R::Scalar>>;
+  { inverse_near(r, X_BF, q).valid } -> std::convertible_to<bool>;
 };
 
 template <class S>
