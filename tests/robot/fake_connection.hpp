@@ -1,12 +1,16 @@
 #pragma once
-// A header-only RobotConnection double: an ideal controller that applies each target in the next
-// cycle, with a hook to alter the state at a chosen cycle (fault injection) and a record of every call.
+// A header-only RobotConnection double: an ideal controller (UR3e kinematics, nominal) that applies each
+// target in the next cycle, takes the TCP and payload from the program's set_tcp / set_payload and
+// reports actual_TCP_pose with them, with a hook to alter the state at a chosen cycle (fault injection)
+// and a record of every call.
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "toothprep/core/error.hpp"
+#include "toothprep/pose/ur_kinematics.hpp"
 #include "toothprep/robot/robot_connection.hpp"
+#include "toothprep/robot/urscript.hpp"
 
 namespace robot_test {
 
@@ -31,9 +35,17 @@ class FakeConnection : public RobotConnection {
     calls.push_back({Call::connect, 0, cycle});
     if (refuse_connect) throw IoError("RTDE input setup reply: field(s) IN_USE by another RTDE client: input_int_register_25");
   }
-  void start_program(const std::string&) override {
+  bool ignore_set_tcp = false;   // a controller that does not apply the program's TCP (fault)
+
+  void start_program(const std::string& script) override {
     calls.push_back({Call::program, 0, cycle});
     running_ = true;
+    if (!ignore_set_tcp)
+      if (auto t = parse_set_tcp(script)) state_.tcp_offset = *t;
+    if (auto p = parse_set_payload(script)) {
+      state_.payload_kg = p->first;
+      state_.payload_cog_m = p->second;
+    }
   }
   ReadResult read_state(RobotState& out, double) override {
     ++cycle;
@@ -53,6 +65,8 @@ class FakeConnection : public RobotConnection {
     state_.runtime_state = running_ ? ur::runtime_playing : ur::runtime_stopped;
     state_.command_echo = static_cast<std::int32_t>(cmd_);
     if (hook) hook(state_, cycle);
+    state_.actual_tcp_pose =
+        to_ur_pose(pose::forward(pose::ur3e<double>(), state_.actual_q) * from_ur_pose(state_.tcp_offset));
     out = state_;
     if (closed_) return {ReadStatus::closed, "closed by test"};
     return {ReadStatus::fresh, ""};

@@ -160,3 +160,89 @@ TEST(RobotPath, FromToolpathUsesYawFrameAndRegistration) {
   EXPECT_DOUBLE_EQ(r.duration_s(), 2.5);
   EXPECT_THROW(retract_path(p.X_BC[1], Vec3<double>::Zero(), 5.0, 2.0), InputError);
 }
+
+TEST(ResumePath, RetractTransferApproachGeometry) {
+  // A plan of 5 points 1 mm apart along base x at height 0 (tooth +z = base z), bur axis tilted 20°
+  // about y at every point; the bur stands 0.3 mm below plan point 1 with its axis tilted 30°.
+  const Vec3<double> z(0, 0, 1);
+  auto tilted = [](double deg) {
+    Isometry3<double> X = Isometry3<double>::Identity();
+    X.linear() = Eigen::AngleAxisd(deg * std::numbers::pi / 180, Vec3<double>::UnitY()).toRotationMatrix();
+    return X;
+  };
+  RobotPath p;
+  for (int i = 0; i < 5; ++i) {
+    Isometry3<double> X = tilted(20);
+    X.translation() = Vec3<double>(i, 0, 0.1 * i);   // the highest plan point is the last, at 0.4 mm
+    p.X_BC.push_back(X);
+    p.time_s.push_back(i);
+    p.plan_index.push_back(10 + i);
+  }
+  p.tooth_z_B = z;
+  Isometry3<double> now = tilted(30);
+  now.translation() = Vec3<double>(1, 0, -0.3);
+  ResumeOptions o;
+  o.clearance_mm = 2.0;
+  const RobotPath r = resume_path(now, p, 12, o);
+  ASSERT_EQ(r.X_BC.size(), 4u + 2u);   // now, lifted, above K, K, then plan points 13, 14
+  const double H = 0.4 + 2.0;
+  // 1. Lifted along the measured axis to height H.
+  const Vec3<double> a_now = now.linear().col(2);
+  const Vec3<double> d1 = r.X_BC[1].translation() - now.translation();
+  EXPECT_NEAR(r.X_BC[1].translation().z(), H, 1e-12);
+  EXPECT_LE((d1 - d1.dot(a_now) * a_now).norm(), 1e-12);
+  EXPECT_NEAR(d1.norm(), (H + 0.3) / std::cos(30 * std::numbers::pi / 180), 1e-12);
+  // 2. Above K on K's axis, same height.
+  const Vec3<double> a_K = p.X_BC[2].linear().col(2);
+  const Vec3<double> d3 = r.X_BC[2].translation() - p.X_BC[2].translation();
+  EXPECT_NEAR(r.X_BC[2].translation().z(), H, 1e-12);
+  EXPECT_LE((d3 - d3.dot(a_K) * a_K).norm(), 1e-12);
+  // 3. K itself, then the rest with the plan's timing and indices.
+  EXPECT_LE((r.X_BC[3].matrix() - p.X_BC[2].matrix()).norm(), 1e-15);
+  EXPECT_EQ(r.plan_index, (std::vector<std::int64_t>{-1, -1, -1, 12, 13, 14}));
+  EXPECT_NEAR(r.time_s[1], d1.norm() / o.retract_speed_mm_s, 1e-12);
+  EXPECT_NEAR(r.time_s[3] - r.time_s[2], d3.norm() / o.approach_speed_mm_s, 1e-12);
+  EXPECT_NEAR(r.time_s[5] - r.time_s[3], 2.0, 1e-12);
+  // Resuming where the bur stands: a retract and a return along the same axis, no transfer.
+  const RobotPath same = resume_path(p.X_BC[2], p, 12, o);
+  ASSERT_EQ(same.X_BC.size(), 5u);
+  EXPECT_LE((same.X_BC[1].translation() - same.X_BC[2].translation() -
+             (same.X_BC[1].translation() - same.X_BC[2].translation()).dot(a_K) * a_K).norm(), 1e-12);
+  // Refusals: an index not in the plan, an axis at right angles to the tooth's +z.
+  EXPECT_THROW(resume_path(now, p, 15, o), InputError);
+  EXPECT_THROW(resume_path(now, p, 9, o), InputError);
+  EXPECT_THROW(resume_path(tilted(90), p, 12, o), InputError);
+  try {
+    resume_path(now, p, 99, o);
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("plan points 10..14"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AxisRetract, AlongTheTcpZ) {
+  Isometry3<double> X = Isometry3<double>::Identity();
+  X.linear() = Eigen::AngleAxisd(0.4, Vec3<double>(1, 1, 0).normalized()).toRotationMatrix();
+  X.translation() << 1, 2, 3;
+  const RobotPath r = axis_retract_path(X, 2.0, 4.0);
+  EXPECT_LE((r.X_BC[1].translation() - X.translation() - 2.0 * X.linear().col(2)).norm(), 1e-12);
+  EXPECT_EQ(r.time_s[1], 0.5);
+  EXPECT_EQ(r.plan_index, (std::vector<std::int64_t>{-1, -1}));
+  EXPECT_THROW(axis_retract_path(X, 0.0, 4.0), InputError);
+}
+
+TEST(PlanTrajectory, PlanIndexPerSampleAndInterpolation) {
+  const auto ur = pose::ur3e<double>();
+  RobotPath p;
+  p.X_BC = {home(), home(), home()};
+  p.X_BC[1].translation() += Vec3<double>(0, 0.01, 0);
+  p.X_BC[2].translation() += Vec3<double>(0, 0.02, 0);
+  p.time_s = {0, 0.011, 0.021};   // samples at 0, 2, …, 20 ms and the end at 21 ms
+  p.plan_index = {7, 8, 9};
+  const auto t = plan_trajectory(ur, p, X_FC(), q_home);
+  ASSERT_TRUE(t.ok) << t.problem;
+  EXPECT_EQ(t.plan_index, (std::vector<std::int64_t>{7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 9}));
+  // τ = 2.5: halfway between samples 2 and 3.
+  EXPECT_LE((interpolate(t, 2.5) - 0.5 * (t.q[2] + t.q[3])).norm(), 1e-15);
+  EXPECT_EQ(interpolate(t, -1.0), t.q.front());
+  EXPECT_EQ(interpolate(t, 99.0), t.q.back());
+}

@@ -82,3 +82,36 @@ TEST(StandaloneProgram, OneMovepPerPoseAtFeedInMetresPerSecond) {
   EXPECT_THROW(standalone_program(X, {1, 1}, q0), InputError);
   EXPECT_THROW(standalone_program(X, {1, 1, 0, 1}, q0), InputError);
 }
+
+TEST(ControlProgram, DeclaresTcpAndPayloadBeforeMoving) {
+  Isometry3<double> X = Isometry3<double>::Identity();
+  X.translation() << 1.5, 113.0, 35.4;
+  X.linear() = Eigen::AngleAxisd(1.7453292519943295, Vec3<double>::UnitX()).toRotationMatrix();
+  ControlProgramOptions o;
+  o.X_FC = X;
+  o.payload_kg = 0.112;
+  o.payload_cog_F_mm = Vec3<double>(0.5, 71.5, 27.8);
+  const std::string s = control_program(o);
+  // Both statements come before the loop.
+  ASSERT_NE(s.find("set_tcp(p["), std::string::npos);
+  EXPECT_LT(s.find("set_tcp("), s.find("while True:"));
+  EXPECT_LT(s.find("set_payload("), s.find("while True:"));
+  EXPECT_NE(s.find("set_payload(0.112, [0.0005, 0.0715, 0.0278])"), std::string::npos) << s;
+  // What a controller reads back from the program: the same TCP (m, rotation vector) and payload.
+  const auto tcp = parse_set_tcp(s);
+  ASSERT_TRUE(tcp);
+  const Isometry3<double> Y = from_ur_pose(*tcp);
+  EXPECT_LE((Y.translation() - X.translation()).norm(), 1e-6);
+  EXPECT_LE(Eigen::AngleAxisd(Y.linear().transpose() * X.linear()).angle(), 1e-8);
+  const auto pl = parse_set_payload(s);
+  ASSERT_TRUE(pl);
+  EXPECT_EQ(pl->first, 0.112);
+  EXPECT_NEAR(pl->second[1], 0.0715, 1e-12);
+  // Only statements count (a comment mentioning set_tcp( does not).
+  EXPECT_FALSE(parse_set_tcp("def x():\n  # set_tcp(p[1,2,3,4,5,6])\nend\n"));
+  EXPECT_FALSE(parse_set_payload("set_payload(1, [0, 0])\n"));
+  EXPECT_THROW(control_program({.payload_kg = -0.1}), InputError);
+  // to_ur_pose / from_ur_pose round trip.
+  const auto v = to_ur_pose(X);
+  EXPECT_LE((from_ur_pose(v).matrix() - X.matrix()).norm(), 1e-12);
+}

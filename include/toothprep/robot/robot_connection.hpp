@@ -28,7 +28,9 @@ inline constexpr std::int32_t safety_protective_stop = 3;
 inline constexpr std::uint32_t runtime_stopping = 0;
 inline constexpr std::uint32_t runtime_stopped = 1;
 inline constexpr std::uint32_t runtime_playing = 2;
+inline constexpr std::uint32_t runtime_pausing = 3;
 inline constexpr std::uint32_t runtime_paused = 4;
+inline constexpr std::uint32_t runtime_resuming = 5;
 }  // namespace ur
 
 /// Values of the control program's status register (see urscript.hpp).
@@ -54,7 +56,13 @@ struct RobotState {
   std::int32_t safety_mode = 0;
   std::int32_t safety_status = 0;
   std::uint32_t runtime_state = 0;
-  double speed_scaling = 0;
+  double speed_scaling = 0;                           ///< combined slider × safety scaling, 0..1
+  double target_speed_fraction = 1;                   ///< the speed slider, 0..1
+  std::uint32_t robot_status_bits = 0;                ///< see robot/ur_state.hpp
+  std::uint32_t safety_status_bits = 0;               ///< see robot/ur_state.hpp
+  std::array<double, 6> tcp_offset{};                 ///< active TCP in the flange (m, rotation vector)
+  double payload_kg = 0;                              ///< active payload mass
+  std::array<double, 3> payload_cog_m{};              ///< active payload centre of gravity in the flange, m
   std::int32_t ack_seq = 0;                           ///< last target sequence the program applied
   ProgramStatus program_status = ProgramStatus::not_running;
   std::int32_t command_echo = -1;                     ///< the command register as the controller holds it

@@ -20,10 +20,16 @@
 /// stopl when (a) the command is "stop", or (b) no new target arrived for `watchdog_cycles` cycles
 /// after following began (its own watchdog). rtde_set_watchdog on the command register (the client
 /// writes it every cycle) with action "stop" is the backstop if the RTDE client vanishes before
-/// following starts. Units at this boundary: metres, radians, seconds.
+/// following starts. Before anything else it declares the TCP (`set_tcp`, the bur tip in the flange)
+/// and the payload (`set_payload`, mass and centre of gravity in the flange) so the controller's TCP
+/// speed limits, safety planes, `actual_TCP_pose` and collision detection act on the bur and the
+/// handpiece's mass, not on a bare flange. Units at this boundary: metres, radians, seconds.
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -44,6 +50,9 @@ struct ControlProgramOptions {
   double servo_gain = 300.0;          ///< servoj gain (100..2000)
   double stop_deceleration_m_s2 = 1.0;   ///< stopl deceleration
   double control_period_s = 0.002;    ///< servoj t (e-Series: 0.002)
+  Isometry3<double> X_FC = Isometry3<double>::Identity();   ///< TCP (bur tip) in the flange, mm: set_tcp
+  double payload_kg = 0;              ///< set_payload mass (robot/payload.hpp), 0..35 kg
+  Vec3<double> payload_cog_F_mm = Vec3<double>::Zero();   ///< set_payload centre of gravity in the flange, mm
 };
 
 /// The first line after `def` of the control program; the simulator recognises the program by it
@@ -67,8 +76,25 @@ inline void check_control_options(const ControlProgramOptions& o) {
     throw InputError("control program: servo_gain must be in [100, 2000]");
   if (!(o.stop_deceleration_m_s2 > 0)) throw InputError("control program: stop deceleration must be > 0");
   if (!(o.control_period_s > 0)) throw InputError("control program: control period must be > 0");
+  if (!o.X_FC.matrix().allFinite()) throw InputError("control program: the TCP is not finite");
+  if (!(o.payload_kg >= 0 && o.payload_kg <= 35)) throw InputError("control program: payload mass must be in [0, 35] kg");
+  if (!o.payload_cog_F_mm.allFinite()) throw InputError("control program: payload centre of gravity is not finite");
 }
 }  // namespace detail
+
+/// A UR pose literal `p[x, y, z, rx, ry, rz]` (m, rotation vector rad) of a pose given in mm.
+inline std::string ur_pose_literal(const Isometry3<double>& X_mm) {
+  const Eigen::AngleAxisd aa(X_mm.linear());
+  const Vec3<double> rv = aa.axis() * aa.angle();
+  const Vec3<double> t = X_mm.translation() / 1000.0;
+  return "p[" + detail::fmt(t.x()) + ", " + detail::fmt(t.y()) + ", " + detail::fmt(t.z()) + ", " +
+         detail::fmt(rv.x()) + ", " + detail::fmt(rv.y()) + ", " + detail::fmt(rv.z()) + "]";
+}
+
+/// A URScript list `[x, y, z]` of a vector (already in the script's units).
+inline std::string ur_vector_literal(const Vec3<double>& v) {
+  return "[" + detail::fmt(v.x()) + ", " + detail::fmt(v.y()) + ", " + detail::fmt(v.z()) + "]";
+}
 
 /// The control program text (`def toothprep_control(): … end\n`). Throws InputError on bad options.
 inline std::string control_program(const ControlProgramOptions& o = {}) {
@@ -84,6 +110,8 @@ inline std::string control_program(const ControlProgramOptions& o = {}) {
     << " rtde_watchdog_hz=" << detail::fmt(o.rtde_watchdog_hz) << " lookahead=" << detail::fmt(o.servo_lookahead_s)
     << " gain=" << detail::fmt(o.servo_gain) << " stop_a=" << a << "\n"
     << "  # Follows joint targets streamed over RTDE; see toothprep/robot/urscript.hpp for the mailbox.\n"
+    << "  set_tcp(" << ur_pose_literal(o.X_FC) << ")\n"
+    << "  set_payload(" << detail::fmt(o.payload_kg) << ", " << ur_vector_literal(o.payload_cog_F_mm / 1000.0) << ")\n"
     << "  write_output_integer_register(" << r << ", read_input_integer_register(" << r << "))\n"
     << "  write_output_integer_register(" << r1 << ", 1)\n"
     << "  rtde_set_watchdog(\"input_int_register_" << r1 << "\", " << detail::fmt(o.rtde_watchdog_hz)
@@ -140,13 +168,13 @@ inline std::string stop_program(double deceleration_m_s2 = 1.0) {
   return "def toothprep_stop():\n  stopl(" + detail::fmt(deceleration_m_s2) + ")\nend\n";
 }
 
-/// A UR pose literal `p[x, y, z, rx, ry, rz]` (m, rotation vector rad) of a pose given in mm.
-inline std::string ur_pose_literal(const Isometry3<double>& X_mm) {
+
+/// Isometry in mm → UR pose vector (m, rotation vector rad), as RTDE carries actual_TCP_pose.
+inline std::array<double, 6> to_ur_pose(const Isometry3<double>& X_mm) {
   const Eigen::AngleAxisd aa(X_mm.linear());
   const Vec3<double> rv = aa.axis() * aa.angle();
   const Vec3<double> t = X_mm.translation() / 1000.0;
-  return "p[" + detail::fmt(t.x()) + ", " + detail::fmt(t.y()) + ", " + detail::fmt(t.z()) + ", " +
-         detail::fmt(rv.x()) + ", " + detail::fmt(rv.y()) + ", " + detail::fmt(rv.z()) + "]";
+  return {t.x(), t.y(), t.z(), rv.x(), rv.y(), rv.z()};
 }
 
 /// UR pose vector (m, rotation vector) → Isometry in mm.
@@ -163,6 +191,8 @@ inline Isometry3<double> from_ur_pose(const std::array<double, 6>& p) {
 struct StandaloneProgramOptions {
   std::string name = "toothprep_path";      ///< URScript function name
   Isometry3<double> X_FC = Isometry3<double>::Identity();   ///< TCP (bur tip) in the flange, mm
+  double payload_kg = 0;                    ///< set_payload mass, kg
+  Vec3<double> payload_cog_F_mm = Vec3<double>::Zero();   ///< set_payload centre of gravity in the flange, mm
   double acceleration_m_s2 = 0.5;           ///< movep/movel tool acceleration
   double blend_mm = 0.01;                   ///< movep blend radius (capped at 40 % of the shorter neighbour segment)
   double approach_joint_speed_rad_s = 0.2;  ///< movej to the first configuration
@@ -191,6 +221,7 @@ inline std::string standalone_program(const std::vector<Isometry3<double>>& X_BC
     for (std::string line; std::getline(hc, line);) s << "  # " << line << "\n";
   }
   s << "  set_tcp(" << ur_pose_literal(o.X_FC) << ")\n"
+    << "  set_payload(" << detail::fmt(o.payload_kg) << ", " << ur_vector_literal(o.payload_cog_F_mm / 1000.0) << ")\n"
     << "  movej([";
   for (int j = 0; j < 6; ++j) s << (j ? ", " : "") << detail::fmt(q_start[j]);
   s << "], a=" << detail::fmt(o.approach_joint_accel_rad_s2) << ", v=" << detail::fmt(o.approach_joint_speed_rad_s)
@@ -216,6 +247,46 @@ inline std::string standalone_program(const std::vector<Isometry3<double>>& X_BC
     << "  # planned path time " << detail::fmt(planned_s, 8) << " s\n"
     << "end\n";
   return s.str();
+}
+
+namespace detail {
+/// The numbers inside the first `call(` … `)` of `text` (brackets and a leading `p` skipped).
+inline std::vector<double> call_numbers(const std::string& text, const std::string& call) {
+  std::vector<double> out;
+  std::size_t at = 0;
+  while ((at = text.find(call + "(", at)) != std::string::npos) {
+    // Only a statement: start of line (after indentation).
+    std::size_t b = at;
+    while (b > 0 && (text[b - 1] == ' ' || text[b - 1] == '\t')) --b;
+    if (b == 0 || text[b - 1] == '\n') break;
+    at += call.size();
+  }
+  if (at == std::string::npos) return out;
+  const std::size_t open = at + call.size() + 1;
+  const std::size_t close = text.find(')', open);
+  if (close == std::string::npos) return out;
+  std::string args = text.substr(open, close - open);
+  for (char& c : args)
+    if (c == '[' || c == ']' || c == ',' || c == 'p') c = ' ';
+  std::istringstream in(args);
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+}  // namespace detail
+
+/// The TCP a program declares with its first `set_tcp(p[x, y, z, rx, ry, rz])` statement (m, rad),
+/// or nullopt. What a controller — or the simulator — reads from the program.
+inline std::optional<std::array<double, 6>> parse_set_tcp(const std::string& program) {
+  const auto v = detail::call_numbers(program, "set_tcp");
+  if (v.size() != 6) return std::nullopt;
+  return std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+/// The payload a program declares with its first `set_payload(m, [cx, cy, cz])` (kg, m), or nullopt.
+inline std::optional<std::pair<double, std::array<double, 3>>> parse_set_payload(const std::string& program) {
+  const auto v = detail::call_numbers(program, "set_payload");
+  if (v.size() != 4) return std::nullopt;
+  return std::pair{v[0], std::array<double, 3>{v[1], v[2], v[3]}};
 }
 
 /// Writes a program to a file (e.g. DIR/program.script). Throws IoError naming the file.
