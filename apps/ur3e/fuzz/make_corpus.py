@@ -56,3 +56,30 @@ write("refusals", 0x10, refusals)
 write("malformed_short_length", 0x3f, [controller[0], b"\x00\x02\x55"])
 write("malformed_unknown_type", 0x3f, [b"\x00\x04\x42\x00"])
 write("malformed_short_payload", 0x3f, [controller[2], b"\x00\x06\x55\x01\x00\x00"])
+
+# The primary client interface (primary_corpus/): version message, robot state messages with an opaque
+# sub-package and KINEMATICS_INFO (6 uint32 checksums, 4 x 6 doubles, uint32 status), split every way.
+def ppkg(t, payload=b""):
+    return struct.pack(">iB", len(payload) + 5, t) + payload
+
+def kin(checksums=(1, 2, 3, 4, 5, 6)):
+    theta = [0.0] * 6
+    a = [0, -0.24355, -0.2132, 0, 0, 0]
+    d = [0.15185, 0, 0, 0.13105, 0.08535, 0.0921]
+    alpha = [1.5707963267948966, 0, 0, 1.5707963267948966, -1.5707963267948966, 0]
+    body = struct.pack(">6I", *checksums) + struct.pack(">6d", *theta) + struct.pack(">6d", *a)
+    body += struct.pack(">6d", *d) + struct.pack(">6d", *alpha) + struct.pack(">I", 0)
+    return ppkg(5, body)
+
+version = ppkg(20, struct.pack(">QbbB", 0, -1, 3, 9) + b"URControl" + struct.pack(">BBii", 5, 11, 6, 1000) + b"01-01-2024")
+state_msg = ppkg(16, ppkg(0, bytes(46)) + kin())
+os.makedirs("primary_corpus", exist_ok=True)
+def pwrite(name, ctrl, frames):
+    with open(os.path.join("primary_corpus", name), "wb") as f:
+        f.write(bytes([ctrl]) + b"".join(frames))
+pwrite("version_and_state", 0x3f, [version, state_msg, state_msg])
+pwrite("state_split_1", 0x00, [version, state_msg])
+pwrite("state_split_5", 0x04, [state_msg])
+pwrite("kinematics_short", 0x3f, [ppkg(16, ppkg(5, bytes(219)))])
+pwrite("subpackage_overrun", 0x3f, [ppkg(16, struct.pack(">iB", 400, 5) + bytes(20))])
+pwrite("size_below_header", 0x3f, [struct.pack(">iB", 3, 16)])

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ur3e/rtde_protocol.hpp"
+#include "toothprep/ur/rtde_protocol.hpp"
 
 using namespace toothprep::ur3e::rtde;
 

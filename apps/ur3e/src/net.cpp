@@ -1,4 +1,4 @@
-#include "ur3e/net.hpp"
+#include "toothprep/ur/net.hpp"
 
 #include <arpa/inet.h>
 #include <cerrno>

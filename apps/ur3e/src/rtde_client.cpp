@@ -1,4 +1,4 @@
-#include "ur3e/rtde_client.hpp"
+#include "toothprep/ur/rtde_client.hpp"
 
 #include <array>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "ur3e/rtde_connection.hpp"
+#include "toothprep/ur/rtde_connection.hpp"
 
 #include "toothprep/robot/urscript.hpp"
 
@@ -9,7 +9,8 @@ using namespace rtde;
 std::vector<std::string> state_fields(int R) {
   return {"timestamp", "actual_q", "target_q", "actual_TCP_pose", "robot_mode", "safety_mode", "safety_status",
           "runtime_state", "speed_scaling", "output_int_register_" + std::to_string(R),
-          "output_int_register_" + std::to_string(R + 1), "input_int_register_" + std::to_string(R + 1)};
+          "output_int_register_" + std::to_string(R + 1), "input_int_register_" + std::to_string(R + 1),
+          "target_speed_fraction", "robot_status_bits", "safety_status_bits", "tcp_offset", "payload", "payload_cog"};
 }
 
 RtdeConnection::RtdeConnection(RtdeConnectionOptions opt) : opt_(std::move(opt)) {
@@ -76,6 +77,12 @@ robot::ReadResult RtdeConnection::read_state(robot::RobotState& out, double time
   out.ack_seq = std::get<std::int32_t>(v[9]);
   out.program_status = static_cast<robot::ProgramStatus>(std::get<std::int32_t>(v[10]));
   out.command_echo = std::get<std::int32_t>(v[11]);
+  out.target_speed_fraction = std::get<double>(v[12]);
+  out.robot_status_bits = std::get<std::uint32_t>(v[13]);
+  out.safety_status_bits = std::get<std::uint32_t>(v[14]);
+  out.tcp_offset = std::get<Vector6d>(v[15]);
+  out.payload_kg = std::get<double>(v[16]);
+  out.payload_cog_m = std::get<Vector3d>(v[17]);
   return {robot::ReadStatus::fresh, ""};
 }
 

@@ -1,4 +1,4 @@
-#include "ur3e/rtde_protocol.hpp"
+#include "toothprep/ur/rtde_protocol.hpp"
 
 #include <bit>
 #include <cstring>

@@ -1,11 +1,14 @@
-#include "ur3e/ursim.hpp"
+#include "toothprep/ur/ursim.hpp"
 
 #include <chrono>
 #include <cstring>
 #include <map>
 
 #include "toothprep/robot/robot_connection.hpp"
+#include "toothprep/robot/ur_state.hpp"
 #include "toothprep/robot/urscript.hpp"
+#include "toothprep/ur/dashboard.hpp"
+#include "toothprep/ur/primary_protocol.hpp"
 
 namespace toothprep::ur3e {
 
@@ -23,6 +26,7 @@ std::string_view to_string(SimFault f) {
     case SimFault::safety_status_change: return "safety_status_change";
     case SimFault::program_pause: return "program_pause";
     case SimFault::joint_offset: return "joint_offset";
+    case SimFault::speed_slider: return "speed_slider";
   }
   return "?";
 }
@@ -30,11 +34,11 @@ std::string_view to_string(SimFault f) {
 SimFault parse_sim_fault(std::string_view s) {
   for (SimFault f : {SimFault::none, SimFault::disconnect, SimFault::protective_stop, SimFault::freeze,
                      SimFault::malformed, SimFault::latency, SimFault::safety_status_change, SimFault::program_pause,
-                     SimFault::joint_offset})
+                     SimFault::joint_offset, SimFault::speed_slider})
     if (to_string(f) == s) return f;
   throw InputError("unknown simulator fault '" + std::string(s) +
                    "' (disconnect, protective_stop, freeze, malformed, latency, safety_status_change, "
-                   "program_pause, joint_offset)");
+                   "program_pause, joint_offset, speed_slider)");
 }
 
 std::string_view to_string(SimEvent::Kind k) {
@@ -42,7 +46,8 @@ std::string_view to_string(SimEvent::Kind k) {
       "rtde_connected", "rtde_disconnected", "program_started", "program_aborted", "program_finished",
       "script_stop", "script_unsupported", "target_received", "target_applied", "command_received",
       "commanded_stop", "watchdog_stop", "rtde_watchdog_stop", "fault_injected", "speed_limited", "text_message",
-      "setup_refused"};
+      "setup_refused", "script_refused_local", "primary_connected", "dashboard_command", "program_paused",
+      "program_resumed", "powered_on", "brakes_released", "protective_stop_unlocked"};
   return names[k];
 }
 
@@ -95,7 +100,15 @@ const std::map<std::string, FT, std::less<>>& output_table() {
       {"configurable_digital_output", FT::UINT8}, {"external_force_torque", FT::VECTOR6D},
       {"actual_current_window", FT::VECTOR6D}, {"actual_current_as_torque", FT::VECTOR6D},
       {"target_execution_time", FT::DOUBLE}, {"control_step", FT::UINT64}, {"time_scale_source", FT::INT32},
-      {"target_gravity", FT::VECTOR3D},
+      {"target_gravity", FT::VECTOR3D}, {"actual_TCP_acceleration", FT::VECTOR6D},
+      {"target_TCP_acceleration", FT::VECTOR6D}, {"joint_position_deviation_ratio", FT::DOUBLE},
+      {"collision_detection_ratio", FT::DOUBLE}, {"wrench_calc_from_currents", FT::VECTOR6D},
+      {"target_base_acceleration", FT::VECTOR6D}, {"target_base_wrench", FT::VECTOR6D},
+      {"actual_robot_energy_consumed", FT::DOUBLE}, {"actual_robot_braking_energy_dissipated", FT::DOUBLE},
+      {"encoder0_raw", FT::INT32}, {"encoder1_raw", FT::INT32}, {"tool_digital_output_mask", FT::UINT8},
+      {"tool_digital_output", FT::UINT8}, {"standard_analog_output_mask", FT::UINT8},
+      {"standard_analog_output_type", FT::UINT8}, {"standard_analog_output_0", FT::DOUBLE},
+      {"standard_analog_output_1", FT::DOUBLE},
   };
   return t;
 }
@@ -155,6 +168,21 @@ double num_param(const std::string& line, const std::string& key, double dflt) {
 
 }  // namespace
 
+std::vector<std::string> known_output_fields() {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : output_table()) out.push_back(k);
+  return out;
+}
+
+namespace {
+std::string ur_model_word(const std::string& name) {
+  // "UR3e" -> "UR3" (the dashboard's `get robot model` answers the family).
+  std::string s = name;
+  if (!s.empty() && (s.back() == 'e' || s.back() == 'E')) s.pop_back();
+  return s.empty() ? "UR" : s;
+}
+}  // namespace
+
 struct UrSim::Conn {
   net::Socket sock;
   std::mutex send_m;
@@ -179,6 +207,20 @@ struct UrSim::Conn {
 UrSim::UrSim(UrSimOptions opt) : opt_(std::move(opt)) {
   q_ = q_cmd_ = opt_.q_initial;
   in_int_updated_.fill(-1);
+  if (opt_.arm) {
+    model_ = *opt_.arm;
+    std::array<std::uint32_t, 6> ck{0x11111111u, 0x22222222u, 0x33333333u, 0x44444444u, 0x55555555u, 0x66666666u};
+    served_ = pose::calibration_of(model_, ck);
+  } else {
+    served_ = opt_.calibration ? *opt_.calibration : pose::example_calibration(opt_.nominal);
+    model_ = pose::calibrated_model(opt_.nominal, served_);
+  }
+  if (opt_.corrupt_checksum) served_.checksum[2] ^= 0x00010000u;
+  tcp_ = opt_.X_FC;
+  robot_mode_ = mode_target_ = opt_.robot_mode;
+  safety_mode_ = safety_status_ = opt_.safety;
+  if (opt_.safety == robot::ur::safety_protective_stop) protective_stop_cycle_ = 0;
+  remote_ = opt_.remote_control;
 }
 
 UrSim::~UrSim() { stop(); }
@@ -187,9 +229,13 @@ void UrSim::start() {
   if (running_) return;
   rtde_listen_ = net::listen_loopback(opt_.rtde_port, rtde_port_);
   script_listen_ = net::listen_loopback(opt_.script_port, script_port_);
+  primary_listen_ = net::listen_loopback(opt_.primary_port, primary_port_);
+  dashboard_listen_ = net::listen_loopback(opt_.dashboard_port, dashboard_port_);
   running_ = true;
   threads_.emplace_back([this] { accept_rtde(); });
   threads_.emplace_back([this] { accept_script(); });
+  threads_.emplace_back([this] { accept_primary(); });
+  threads_.emplace_back([this] { accept_dashboard(); });
   threads_.emplace_back([this] { cycle_loop(); });
 }
 
@@ -199,6 +245,7 @@ void UrSim::stop() {
   {
     std::lock_guard lk(m_);
     for (auto& c : conns_) { c->alive = false; c->sock.shutdown(); }
+    for (auto& s : side_socks_) s->shutdown();
   }
   for (auto& t : threads_) t.join();
   threads_.clear();
@@ -208,6 +255,11 @@ void UrSim::stop() {
     ct.swap(conn_threads_);
   }
   for (auto& t : ct) t.join();
+}
+
+void UrSim::spawn(std::thread t) {
+  std::lock_guard lk(m_);
+  conn_threads_.push_back(std::move(t));
 }
 
 void UrSim::log_locked(SimEvent::Kind k, std::int32_t v, std::string d) {
@@ -220,6 +272,11 @@ void UrSim::inject(SimFault f) {
   trigger_fault_locked(f);
 }
 
+void UrSim::set_speed_scaling(double s) {
+  std::lock_guard lk(m_);
+  speed_scaling_ = std::clamp(s, 0.0, 1.0);
+}
+
 long long UrSim::cycle() const { std::lock_guard lk(m_); return cycle_; }
 long long UrSim::fault_cycle() const { std::lock_guard lk(m_); return fault_cycle_; }
 long long UrSim::last_motion_cycle() const { std::lock_guard lk(m_); return last_motion_cycle_; }
@@ -227,6 +284,12 @@ bool UrSim::program_running() const { std::lock_guard lk(m_); return prog_runnin
 std::vector<SimEvent> UrSim::events() const { std::lock_guard lk(m_); return events_; }
 std::vector<TraceSample> UrSim::trace() const { std::lock_guard lk(m_); return trace_; }
 pose::JointVector<double> UrSim::actual_q() const { std::lock_guard lk(m_); return q_; }
+pose::UrCalibration UrSim::served_calibration() const { return served_; }
+Isometry3<double> UrSim::tcp() const { std::lock_guard lk(m_); return tcp_; }
+double UrSim::payload_kg() const { std::lock_guard lk(m_); return payload_kg_; }
+Vec3<double> UrSim::payload_cog_mm() const { std::lock_guard lk(m_); return payload_cog_mm_; }
+std::int32_t UrSim::safety_status() const { std::lock_guard lk(m_); return safety_status_; }
+std::int32_t UrSim::robot_mode() const { std::lock_guard lk(m_); return robot_mode_; }
 
 bool UrSim::wait_for_event(SimEvent::Kind k, double timeout_s) const {
   std::unique_lock lk(m_);
@@ -246,19 +309,25 @@ void UrSim::trigger_fault_locked(SimFault f) {
     case SimFault::none: break;
     case SimFault::disconnect: disconnect_ = true; break;
     case SimFault::protective_stop:
-      safety_mode_ = safety_status_ = 3;
-      prog_paused_ = true;
-      runtime_state_ = 4;
+      safety_mode_ = safety_status_ = robot::ur::safety_protective_stop;
+      protective_stop_cycle_ = cycle_;
+      if (prog_running_) {
+        prog_paused_ = true;
+        runtime_state_ = robot::ur::runtime_paused;
+      }
       break;
     case SimFault::freeze: freeze_ = true; break;
     case SimFault::malformed: send_malformed_ = true; break;
     case SimFault::latency: latency_ = true; break;
-    case SimFault::safety_status_change: safety_mode_ = safety_status_ = 2; break;
+    case SimFault::safety_status_change: safety_mode_ = safety_status_ = robot::ur::safety_reduced; break;
     case SimFault::program_pause:
       prog_paused_ = true;
-      runtime_state_ = 4;
+      pause_cycle_ = cycle_;
+      runtime_state_ = robot::ur::runtime_paused;
+      log_locked(SimEvent::program_paused);
       break;
     case SimFault::joint_offset: joint_offset_ = true; break;
+    case SimFault::speed_slider: speed_scaling_ = std::clamp(opt_.fault_speed_scaling, 0.0, 1.0); break;
   }
 }
 
@@ -459,30 +528,48 @@ void UrSim::serve_script(net::Socket s) {
 }
 
 void UrSim::handle_script_locked(const std::string& text) {
+  if (!remote_) {
+    // e-Series in Local control: programs from the network are dropped without an answer.
+    log_locked(SimEvent::script_refused_local, 0, text.substr(0, 120));
+    return;
+  }
   if (prog_running_) {
     prog_running_ = false;
+    prog_paused_ = false;
     following_ = false;
-    runtime_state_ = 1;
+    runtime_state_ = robot::ur::runtime_stopped;
     log_locked(SimEvent::program_aborted, 0, "a new program arrived");
   }
   const auto tag = text.find(robot::control_program_tag);
   if (tag != std::string::npos) {
+    if (robot_mode_ != robot::ur::robot_mode_running || safety_status_ != robot::ur::safety_normal) {
+      log_locked(SimEvent::script_unsupported, 0, "not started: robot mode " + robot::robot_mode_text(robot_mode_) +
+                                                      ", safety " + robot::safety_mode_text(safety_status_));
+      return;
+    }
     const auto eol = text.find('\n', tag);
     const std::string line = text.substr(tag, eol == std::string::npos ? std::string::npos : eol - tag);
     R_ = std::clamp(static_cast<int>(num_param(line, "register_offset", 24)), 0, 42);
     watchdog_cycles_ = std::max(1, static_cast<int>(num_param(line, "watchdog_cycles", 2)));
     rtde_watchdog_hz_ = num_param(line, "rtde_watchdog_hz", 10);
+    if (const auto t = robot::parse_set_tcp(text)) tcp_ = robot::from_ur_pose(*t);
+    if (const auto p = robot::parse_set_payload(text)) {
+      payload_kg_ = p->first;
+      payload_cog_mm_ = Vec3<double>(p->second[0], p->second[1], p->second[2]) * 1000.0;
+    }
     const auto uR = static_cast<std::size_t>(R_);
     out_int_[uR] = in_int_[uR];
     out_int_[uR + 1] = static_cast<std::int32_t>(robot::ProgramStatus::ready);
     last_seq_ = in_int_[uR];
     in_int_updated_[uR + 1] = cycle_;
     stale_ = 0;
+    servo_acc_ = 0;
     following_ = false;
     armed_ = false;
     prog_paused_ = false;
     prog_running_ = true;
-    runtime_state_ = 2;
+    last_apply_cycle_ = cycle_;
+    runtime_state_ = robot::ur::runtime_playing;
     log_locked(SimEvent::program_started, R_, line);
     return;
   }
@@ -491,6 +578,178 @@ void UrSim::handle_script_locked(const std::string& text) {
     return;
   }
   log_locked(SimEvent::script_unsupported, 0, text.substr(0, 120));
+}
+
+// ---- primary interface ---------------------------------------------------------------------------
+
+void UrSim::accept_primary() {
+  while (running_) {
+    net::Socket s = net::accept_with_timeout(primary_listen_, 0.05);
+    if (!s.valid()) continue;
+    auto sp = std::make_shared<net::Socket>(std::move(s));
+    {
+      std::lock_guard lk(m_);
+      side_socks_.push_back(sp);
+      log_locked(SimEvent::primary_connected);
+    }
+    spawn(std::thread([this, sp] { serve_primary(sp); }));
+  }
+}
+
+void UrSim::serve_primary(std::shared_ptr<net::Socket> s) {
+  // A version message, then robot state messages at 10 Hz (wall clock), each with an opaque robot
+  // mode data sub-package (which a client must skip) and the kinematics information.
+  try {
+    const auto v = primary::encode_version_message("URControl", static_cast<std::uint8_t>(opt_.version.major),
+                                                   static_cast<std::uint8_t>(opt_.version.minor),
+                                                   static_cast<std::int32_t>(opt_.version.bugfix),
+                                                   static_cast<std::int32_t>(opt_.version.build));
+    net::send_all(*s, v);
+    std::vector<std::uint8_t> mode_data(46, 0);
+    while (running_) {
+      std::vector<std::uint8_t> payload = primary::encode_subpackage(0, mode_data);
+      const auto k = primary::encode_kinematics_info(served_);
+      payload.insert(payload.end(), k.begin(), k.end());
+      net::send_all(*s, primary::encode_package(primary::robot_state_message, payload));
+      std::array<std::uint8_t, 256> buf{};
+      const long n = net::recv_some(*s, buf, 0.1);   // waits 100 ms; the client sends nothing we need
+      if (n == 0) break;
+    }
+  } catch (...) {
+  }
+}
+
+// ---- dashboard server ----------------------------------------------------------------------------
+
+void UrSim::accept_dashboard() {
+  while (running_) {
+    net::Socket s = net::accept_with_timeout(dashboard_listen_, 0.05);
+    if (!s.valid()) continue;
+    auto sp = std::make_shared<net::Socket>(std::move(s));
+    {
+      std::lock_guard lk(m_);
+      side_socks_.push_back(sp);
+    }
+    spawn(std::thread([this, sp] { serve_dashboard(sp); }));
+  }
+}
+
+void UrSim::serve_dashboard(std::shared_ptr<net::Socket> s) {
+  auto send_line = [&](const std::string& l) {
+    const std::string t = l + "\n";
+    net::send_all(*s, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()));
+  };
+  try {
+    send_line(dashboard::banner);
+    std::string buf;
+    std::array<std::uint8_t, 512> b{};
+    while (running_) {
+      const long n = net::recv_some(*s, b, 0.05);
+      if (n == 0) break;
+      if (n < 0) continue;
+      buf.append(reinterpret_cast<const char*>(b.data()), static_cast<std::size_t>(n));
+      if (buf.size() > 4096) break;
+      std::size_t nl;
+      bool quit = false;
+      while ((nl = buf.find('\n')) != std::string::npos) {
+        std::string cmd = buf.substr(0, nl);
+        buf.erase(0, nl + 1);
+        if (!cmd.empty() && cmd.back() == '\r') cmd.pop_back();
+        std::string reply;
+        {
+          std::lock_guard lk(m_);
+          reply = dashboard_reply_locked(cmd, quit);
+          log_locked(SimEvent::dashboard_command, 0, cmd + " -> " + reply);
+        }
+        send_line(reply);
+        if (quit) break;
+      }
+      if (quit) break;
+    }
+  } catch (...) {
+  }
+  s->shutdown();
+}
+
+std::string UrSim::dashboard_reply_locked(const std::string& cmd, bool& quit) {
+  using namespace robot;
+  const std::string mode(robot_mode_name(robot_mode_));
+  const std::string safety(safety_mode_name(safety_status_));
+  auto program_state = [&]() -> std::string {
+    if (!prog_running_) return opt_.program_state + " <unnamed>";
+    return std::string(prog_paused_ ? "PAUSED" : "PLAYING") + " toothprep_control";
+  };
+  // Commands that change the arm's state need remote control on an e-Series controller.
+  static const char* needs_remote[] = {"power on", "power off", "brake release", "unlock protective stop",
+                                       "close safety popup", "play", "pause", "stop", "restart safety", "load"};
+  if (!remote_)
+    for (const char* c : needs_remote)
+      if (cmd.rfind(c, 0) == 0) return "Command is not allowed due to safety reasons: the robot is not in remote control";
+  if (cmd == "PolyscopeVersion") return "URSoftware " + opt_.version.to_string() + " (simulated)";
+  if (cmd == "is in remote control") return remote_ ? "true" : "false";
+  if (cmd == "robotmode") return "Robotmode: " + mode;
+  if (cmd == "safetystatus") return "Safetystatus: " + safety;
+  if (cmd == "safetymode") return "Safetymode: " + safety;
+  if (cmd == "programState") return program_state();
+  if (cmd == "running") return std::string("Program running: ") + (prog_running_ && !prog_paused_ ? "true" : "false");
+  if (cmd == "get robot model") return ur_model_word(std::string(opt_.nominal.name));
+  if (cmd == "get serial number") return "20235500001";
+  if (cmd == "close popup") return "closing popup";
+  if (cmd == "close safety popup") return "closing safety popup";
+  if (cmd == "quit") { quit = true; return "Disconnected"; }
+  if (cmd == "power on") {
+    if (robot_mode_ == ur::robot_mode_running || robot_mode_ == 5) return "Powering on";
+    if (safety_status_ != ur::safety_normal) return "Failed to execute: power on (safety status " + safety + ")";
+    robot_mode_ = 2;   // BOOTING
+    mode_target_ = 5;  // IDLE
+    mode_change_cycle_ = cycle_ + static_cast<long long>(opt_.power_on_delay_s / 0.002);
+    return "Powering on";
+  }
+  if (cmd == "power off") {
+    robot_mode_ = mode_target_ = 3;
+    mode_change_cycle_ = -1;
+    return "Powering off";
+  }
+  if (cmd == "brake release") {
+    if (robot_mode_ == ur::robot_mode_running) return "Brake releasing";
+    if (robot_mode_ != 5) return "Failed to execute: brake release (robot mode " + mode + ")";
+    robot_mode_ = 6;   // BACKDRIVE while the brakes open
+    mode_target_ = ur::robot_mode_running;
+    mode_change_cycle_ = cycle_ + static_cast<long long>(opt_.brake_release_delay_s / 0.002);
+    return "Brake releasing";
+  }
+  if (cmd == "unlock protective stop") {
+    if (safety_status_ != ur::safety_protective_stop) return "Protective stop releasing";
+    if (static_cast<double>(cycle_ - protective_stop_cycle_) * 0.002 < opt_.unlock_delay_s)
+      return "Cannot unlock protective stop until 5s after occurrence. Always inspect cause of protective stop before "
+             "unlocking";
+    safety_mode_ = safety_status_ = ur::safety_normal;
+    log_locked(SimEvent::protective_stop_unlocked);
+    return "Protective stop releasing";
+  }
+  if (cmd == "stop") {
+    if (!prog_running_) return "Failed to execute: stop";
+    prog_running_ = prog_paused_ = following_ = false;
+    runtime_state_ = ur::runtime_stopped;
+    log_locked(SimEvent::program_aborted, 0, "dashboard stop");
+    return "Stopped";
+  }
+  if (cmd == "pause") {
+    if (!prog_running_ || prog_paused_) return "Failed to execute: pause";
+    prog_paused_ = true;
+    pause_cycle_ = cycle_;
+    runtime_state_ = ur::runtime_paused;
+    log_locked(SimEvent::program_paused, 0, "dashboard");
+    return "Pausing program";
+  }
+  if (cmd == "play") {
+    if (!prog_running_ || !prog_paused_ || safety_status_ != ur::safety_normal) return "Failed to execute: play";
+    prog_paused_ = false;
+    runtime_state_ = ur::runtime_playing;
+    log_locked(SimEvent::program_resumed, 0, "dashboard");
+    return "Starting program";
+  }
+  return "could not understand: '" + cmd + "'";
 }
 
 // ---- control cycle -----------------------------------------------------------------------------
@@ -502,16 +761,13 @@ void UrSim::cycle_loop() {
   while (running_) {
     bool sent = false;
     bool wait_reply = false;
-    double latency = 0;
     {
       std::lock_guard lk(m_);
       step_locked();
       inputs_since_publish_ = 0;
       publish_locked(sent);
       wait_reply = opt_.time_scale <= 0 && sent && prog_running_;
-      latency = latency_ ? opt_.latency_s : 0;
     }
-    (void)latency;
     if (wait_reply) {
       std::unique_lock lk(m_);
       cv_.wait_for(lk, std::chrono::duration<double>(opt_.lockstep_timeout_s),
@@ -541,6 +797,21 @@ void UrSim::step_locked() {
       }
     }
   }
+  // Power on / brake release transitions.
+  if (mode_change_cycle_ >= 0 && cycle_ >= mode_change_cycle_) {
+    robot_mode_ = mode_target_;
+    mode_change_cycle_ = -1;
+    log_locked(robot_mode_ == robot::ur::robot_mode_running ? SimEvent::brakes_released : SimEvent::powered_on,
+               robot_mode_);
+  }
+  // A scheduled resume of a program pause.
+  if (prog_running_ && prog_paused_ && opt_.resume_after_cycles >= 0 && pause_cycle_ >= 0 &&
+      safety_status_ == robot::ur::safety_normal && cycle_ - pause_cycle_ >= opt_.resume_after_cycles) {
+    prog_paused_ = false;
+    pause_cycle_ = -1;
+    runtime_state_ = robot::ur::runtime_playing;
+    log_locked(SimEvent::program_resumed, 0, "scheduled");
+  }
   const pose::JointVector<double> q_prev = q_;
   std::int32_t applied = 0;
   const auto uR = static_cast<std::size_t>(R_);
@@ -548,45 +819,59 @@ void UrSim::step_locked() {
     const std::int32_t cmd = in_int_[uR + 1];
     const std::int32_t seq = in_int_[uR];
     const double wd_cycles = 500.0 / std::max(rtde_watchdog_hz_, 1e-3);
-    if (cmd == static_cast<int>(robot::ControlCommand::idle)) armed_ = true;
     auto end_program = [&](robot::ProgramStatus st, SimEvent::Kind k, std::string why) {
       out_int_[uR + 1] = static_cast<std::int32_t>(st);
       prog_running_ = false;
       following_ = false;
-      runtime_state_ = 1;
+      runtime_state_ = robot::ur::runtime_stopped;
       log_locked(k, seq, std::move(why));
     };
+    // The program's loop: while following, an iteration ends when its servoj of one period has run,
+    // which takes 1/speed_scaling cycles; otherwise (sync) every cycle.
+    bool iteration = true;
+    if (following_) {
+      servo_acc_ += speed_scaling_;
+      iteration = servo_acc_ >= 1.0 - 1e-9;
+      if (iteration) servo_acc_ -= 1.0;
+    }
     if (static_cast<double>(cycle_ - in_int_updated_[uR + 1]) > wd_cycles) {
       end_program(robot::ProgramStatus::commanded_stop, SimEvent::rtde_watchdog_stop,
                   "rtde_set_watchdog: input_int_register_" + std::to_string(R_ + 1) + " not updated");
-    } else if (cmd == static_cast<int>(robot::ControlCommand::stop)) {
-      end_program(robot::ProgramStatus::commanded_stop, SimEvent::commanded_stop, "stop command: stopl");
-    } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::finish)) {
-      end_program(robot::ProgramStatus::finished, SimEvent::program_finished, "finish command");
-    } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::follow) && seq != last_seq_) {
-      pose::JointVector<double> target;
-      for (int j = 0; j < 6; ++j) target[j] = in_double_[uR + static_cast<std::size_t>(j)];
-      // servoj: follow the target within the joint speed limits.
-      bool limited = false;
-      for (int j = 0; j < 6; ++j) {
-        const double step = model_.limits.max_speed[j] * 0.002;
-        const double d = target[j] - q_cmd_[j];
-        if (std::abs(d) > step) { limited = true; target[j] = q_cmd_[j] + std::copysign(step, d); }
+    } else if (!iteration) {
+      // servoj still running
+    } else {
+      if (cmd == static_cast<int>(robot::ControlCommand::idle)) armed_ = true;
+      if (cmd == static_cast<int>(robot::ControlCommand::stop)) {
+        end_program(robot::ProgramStatus::commanded_stop, SimEvent::commanded_stop, "stop command: stopl");
+      } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::finish)) {
+        end_program(robot::ProgramStatus::finished, SimEvent::program_finished, "finish command");
+      } else if (armed_ && cmd == static_cast<int>(robot::ControlCommand::follow) && seq != last_seq_) {
+        pose::JointVector<double> target;
+        for (int j = 0; j < 6; ++j) target[j] = in_double_[uR + static_cast<std::size_t>(j)];
+        // servoj: follow the target within the joint speed limits.
+        bool limited = false;
+        const double span = static_cast<double>(std::max<long long>(1, cycle_ - last_apply_cycle_)) * 0.002;
+        for (int j = 0; j < 6; ++j) {
+          const double step = model_.limits.max_speed[j] * span;
+          const double d = target[j] - q_cmd_[j];
+          if (std::abs(d) > step) { limited = true; target[j] = q_cmd_[j] + std::copysign(step, d); }
+        }
+        if (limited) log_locked(SimEvent::speed_limited, seq);
+        q_cmd_ = target;
+        last_seq_ = seq;
+        stale_ = 0;
+        following_ = true;
+        applied = seq;
+        last_apply_cycle_ = cycle_;
+        ++targets_applied_;
+        out_int_[uR] = seq;
+        out_int_[uR + 1] = static_cast<std::int32_t>(robot::ProgramStatus::following);
+        log_locked(SimEvent::target_applied, seq);
+      } else if (following_) {
+        if (++stale_ >= watchdog_cycles_)
+          end_program(robot::ProgramStatus::watchdog_stop, SimEvent::watchdog_stop,
+                      "no new target for " + std::to_string(stale_) + " cycles: stopl");
       }
-      if (limited) log_locked(SimEvent::speed_limited, seq);
-      q_cmd_ = target;
-      last_seq_ = seq;
-      stale_ = 0;
-      following_ = true;
-      applied = seq;
-      ++targets_applied_;
-      out_int_[uR] = seq;
-      out_int_[uR + 1] = static_cast<std::int32_t>(robot::ProgramStatus::following);
-      log_locked(SimEvent::target_applied, seq);
-    } else if (following_) {
-      if (++stale_ >= watchdog_cycles_)
-        end_program(robot::ProgramStatus::watchdog_stop, SimEvent::watchdog_stop,
-                    "no new target for " + std::to_string(stale_) + " cycles: stopl");
     }
   }
   // Otherwise halted (no program, paused, protective stop): the servo target stays where it is.
@@ -597,8 +882,12 @@ void UrSim::step_locked() {
     TraceSample ts;
     ts.cycle = cycle_;
     ts.q = q_;
-    ts.p_BC = (pose::forward(model_, q_) * opt_.X_FC).translation();
+    const Isometry3<double> X = pose::forward(model_, q_) * tcp_;
+    ts.p_BC = X.translation();
+    ts.z_BC = X.linear().col(2);
     ts.applied_seq = applied;
+    ts.speed_scaling = speed_scaling_;
+    ts.runtime_state = runtime_state_;
     trace_.push_back(ts);
   }
 }
@@ -607,7 +896,25 @@ void UrSim::publish_locked(bool& any_sent) {
   any_sent = false;
   if (freeze_) return;
   const double t = static_cast<double>(cycle_) * 0.002;
-  const Isometry3<double> X_BC = pose::forward(model_, q_) * opt_.X_FC;
+  const Isometry3<double> X_BC = pose::forward(model_, q_) * tcp_;
+  const Isometry3<double> X_BC_target = pose::forward(model_, q_cmd_) * tcp_;
+  robot::RobotStatusBits rb;
+  rb.power_on = robot_mode_ >= 4;
+  rb.program_running = prog_running_ && !prog_paused_;
+  robot::SafetyStatusBits sb;
+  sb.normal = safety_status_ == 1;
+  sb.reduced = safety_status_ == 2;
+  sb.protective_stopped = safety_status_ == 3;
+  sb.recovery = safety_status_ == 4;
+  sb.safeguard_stopped = safety_status_ == 5 || safety_status_ == 12;
+  sb.system_emergency_stopped = safety_status_ == 6;
+  sb.robot_emergency_stopped = safety_status_ == 7;
+  sb.emergency_stopped = safety_status_ == 6 || safety_status_ == 7;
+  sb.violation = safety_status_ == 8;
+  sb.fault = safety_status_ == 9;
+  sb.stopped_due_to_safety = sb.protective_stopped || sb.safeguard_stopped || sb.emergency_stopped || sb.violation ||
+                             sb.fault || safety_status_ == 13;
+  const std::uint32_t robot_bits = rb.encode(), safety_bits = sb.encode();
   const auto conns = conns_;   // the lock may be released below (latency)
   for (auto& c : conns) {
     if (!c->alive || !c->started || !c->output || cycle_ % c->divisor != 0) continue;
@@ -632,16 +939,25 @@ void UrSim::publish_locked(bool& any_sent) {
       if (n == "timestamp") v = t;
       else if (n == "actual_q") v = to_v6(q_);
       else if (n == "target_q") v = to_v6(q_cmd_);
-      else if (n == "actual_TCP_pose" || n == "target_TCP_pose") v = ur_pose(X_BC);
-      else if (n == "tcp_offset") v = ur_pose(opt_.X_FC);
+      else if (n == "actual_TCP_pose") v = ur_pose(X_BC);
+      else if (n == "target_TCP_pose") v = ur_pose(X_BC_target);
+      else if (n == "tcp_offset") v = ur_pose(tcp_);
+      else if (n == "payload") v = payload_kg_;
+      else if (n == "payload_cog") v = Vector3d{payload_cog_mm_.x() / 1000, payload_cog_mm_.y() / 1000, payload_cog_mm_.z() / 1000};
       else if (n == "robot_mode") v = robot_mode_;
       else if (n == "safety_mode") v = safety_mode_;
       else if (n == "safety_status") v = safety_status_;
       else if (n == "runtime_state") v = runtime_state_;
-      else if (n == "speed_scaling" || n == "target_speed_fraction") v = 1.0;
-      else if (n == "robot_status_bits") v = std::uint32_t{prog_running_ ? 3u : 1u};
-      else if (n == "safety_status_bits") v = std::uint32_t{1u << (safety_status_ - 1)};
+      else if (n == "speed_scaling" || n == "target_speed_fraction") v = speed_scaling_;
+      else if (n == "robot_status_bits") v = robot_bits;
+      else if (n == "safety_status_bits") v = safety_bits;
       else if (n == "control_step") v = static_cast<std::uint64_t>(cycle_);
+      else if (n == "actual_execution_time" || n == "target_execution_time") v = 0.0004;
+      else if (n == "joint_temperatures") v = Vector6d{32, 33, 33, 35, 35, 34};
+      else if (n == "joint_mode") v = Vector6i32{253, 253, 253, 253, 253, 253};   // JOINT_RUNNING_MODE
+      else if (n == "actual_main_voltage") v = 48.0;
+      else if (n == "actual_robot_voltage") v = 48.0;
+      else if (n == "target_gravity") v = Vector3d{0, 0, -9.82};
       else if (int k = reg_index(n, "output_int_register_", 0, 47); k >= 0) v = out_int_[static_cast<std::size_t>(k)];
       else if (int k2 = reg_index(n, "input_int_register_", 0, 47); k2 >= 0) v = in_int_[static_cast<std::size_t>(k2)];
       else if (int k3 = reg_index(n, "output_double_register_", 0, 47); k3 >= 0) v = out_double_[static_cast<std::size_t>(k3)];

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <random>
 
-#include "ur3e/rtde_protocol.hpp"
+#include "toothprep/ur/rtde_protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 

@@ -70,7 +70,7 @@ TEST(PhantomEndToEnd, MolarPlanFollowedWithinTenMicronsInPlannedTime) {
   for (const auto& [i0, i1] : windows) {
     paths.push_back(window(full, i0, i1));
     RtdeConnection conn(connection_options(sim));
-    Executor ex(conn, pose::ur3e<double>(), X_FC, executor_options());
+    Executor ex(conn, arm_model(sim), X_FC, executor_options());
     results.push_back(ex.run(paths.back()));
     if (!results.back().completed) {
       for (const auto& l : results.back().log) std::printf("  %s\n", l.c_str());

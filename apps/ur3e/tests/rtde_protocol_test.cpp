@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "ur3e/rtde_protocol.hpp"
+#include "toothprep/ur/rtde_protocol.hpp"
 
 using namespace toothprep::ur3e::rtde;
 using Bytes = std::vector<std::uint8_t>;

@@ -3,7 +3,7 @@
 // injected fault stops motion within 2 control cycles with the fault named and no motion command
 // received by the controller after the fault.
 #include "sim_fixture.hpp"
-#include "ur3e/rtde_client.hpp"
+#include "toothprep/ur/rtde_client.hpp"
 
 using namespace ur3e_test;
 
@@ -12,10 +12,10 @@ TEST(SimExecutor, FollowsRingWithinTenMicronsInPlannedCycles) {
   UrSim sim(so);
   sim.start();
   RtdeConnection conn(connection_options(sim));
-  Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
+  Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
   // Ring of radius 1 mm at 2 mm/s (≈ 3.1 s, ≈ 1570 cycles), entered 0.2 mm away from the arm's pose
   // so a short approach is planned too.
-  Isometry3<double> X0 = home_tcp(so);
+  Isometry3<double> X0 = home_tcp(sim, so);
   X0.translation() += Vec3<double>(0.2, 0, 0);
   const RobotPath path = ring_path(X0, 1.0, 2.0);
   const ExecutionResult res = ex.run(path);
@@ -79,8 +79,10 @@ TEST_P(SimFaults, StopsWithinTwoCyclesAndNoMotionCommandAfter) {
   UrSim sim(so);
   sim.start();
   RtdeConnection conn(connection_options(sim));
-  Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-  const RobotPath path = ring_path(home_tcp(so), 1.0, 2.0);
+  auto eo = executor_options();
+  eo.pause_timeout_s = 0.5;   // a pause holds, then stops: here after 0.5 s
+  Executor ex(conn, arm_model(sim), test_X_FC(), eo);
+  const RobotPath path = ring_path(home_tcp(sim, so), 1.0, 2.0);
   const ExecutionResult res = ex.run(path);
   EXPECT_FALSE(res.completed);
   EXPECT_EQ(res.fault, fc.expected) << to_string(res.fault) << ": " << res.message;
@@ -114,7 +116,7 @@ INSTANTIATE_TEST_SUITE_P(
     AllFaults, SimFaults,
     ::testing::Values(FaultCase{SimFault::protective_stop, Fault::protective_stop, {}, "protective_stop"},
                       FaultCase{SimFault::safety_status_change, Fault::safety_status_changed, {}, "safety"},
-                      FaultCase{SimFault::program_pause, Fault::runtime_state_changed, {}, "pause"},
+                      FaultCase{SimFault::program_pause, Fault::pause_timeout, {}, "pause"},
                       FaultCase{SimFault::disconnect, Fault::connection_lost, {}, "disconnect"},
                       FaultCase{SimFault::freeze, Fault::stale_data, {}, "freeze"},
                       FaultCase{SimFault::latency, Fault::stale_data, {}, "latency"},
@@ -131,8 +133,8 @@ TEST(SimExecutor, InUseRegisterIsRejectedBeforeAnyMotion) {
   UrSim sim(so);
   sim.start();
   RtdeConnection conn(connection_options(sim));
-  Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-  const ExecutionResult res = ex.run(ring_path(home_tcp(so), 1.0, 2.0));
+  Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
+  const ExecutionResult res = ex.run(ring_path(home_tcp(sim, so), 1.0, 2.0));
   sim.stop();
   EXPECT_EQ(res.fault, Fault::setup_rejected);
   EXPECT_NE(res.message.find("IN_USE"), std::string::npos) << res.message;
@@ -148,8 +150,8 @@ TEST(SimExecutor, UnreachableOrTooFastPathIsRefusedBeforeMoving) {
   sim.start();
   {
     RtdeConnection conn(connection_options(sim));
-    Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-    RobotPath far = ring_path(home_tcp(so), 1.0, 2.0);
+    Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
+    RobotPath far = ring_path(home_tcp(sim, so), 1.0, 2.0);
     far.X_BC.back().translation() += Vec3<double>(800, 0, 0);   // beyond the 500 mm reach
     const auto res = ex.run(far);
     EXPECT_EQ(res.fault, Fault::precheck_failed);
@@ -157,8 +159,8 @@ TEST(SimExecutor, UnreachableOrTooFastPathIsRefusedBeforeMoving) {
   }
   {
     RtdeConnection conn(connection_options(sim));
-    Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-    const auto res = ex.run(ring_path(home_tcp(so), 50.0, 2000.0));   // 2 m/s: joint speed limits
+    Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
+    const auto res = ex.run(ring_path(home_tcp(sim, so), 50.0, 2000.0));   // 2 m/s: joint speed limits
     EXPECT_EQ(res.fault, Fault::precheck_failed);
     EXPECT_NE(res.message.find("speed"), std::string::npos) << res.message;
   }
@@ -168,19 +170,33 @@ TEST(SimExecutor, UnreachableOrTooFastPathIsRefusedBeforeMoving) {
   EXPECT_EQ(index_of_first(ev, SimEvent::target_received), ev.size());
 }
 
-TEST(SimExecutor, RetractAlongToothZOnlyWhenAsked) {
+TEST(SimExecutor, RetractFollowsTheMeasuredBurAxisOnlyWhenAsked) {
+  // The arm stands tilted (wrist 2 turned by 0.3 rad), so the bur axis is not the base z: the retract
+  // must go along the measured TCP z, 2 mm, whatever the plan says.
   auto so = lockstep_options();
+  so.q_initial[4] += 0.3;
   UrSim sim(so);
   sim.start();
   RtdeConnection conn(connection_options(sim));
-  Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-  const Vec3<double> z_B(0, 0, 1);
-  const Vec3<double> p0 = home_tcp(so).translation();
-  const auto res = ex.retract(z_B, 2.0, 5.0);
+  Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
+  const Isometry3<double> X0 = home_tcp(sim, so);
+  const Vec3<double> axis = X0.linear().col(2);
+  ASSERT_LT(std::abs(axis.z()), 0.99);   // really tilted away from the base z
+  const auto res = ex.retract(2.0, 5.0);
   ASSERT_TRUE(res.completed) << res.message;
+  // Refused without a distance, before anything connects.
+  RtdeConnection conn2(connection_options(sim));
+  Executor ex2(conn2, arm_model(sim), test_X_FC(), executor_options());
+  EXPECT_EQ(ex2.retract(0.0, 5.0).fault, Fault::precheck_failed);
   sim.stop();
-  const Vec3<double> p1 = (pose::forward(pose::ur3e<double>(), sim.actual_q()) * so.X_FC).translation();
-  EXPECT_NEAR((p1 - p0 - 2.0 * z_B).norm(), 0.0, 1e-6);
+  const Isometry3<double> X1 = pose::forward(sim.true_model(), sim.actual_q()) * test_X_FC();
+  EXPECT_NEAR((X1.translation() - X0.translation() - 2.0 * axis).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(Eigen::AngleAxisd(X1.linear().transpose() * X0.linear()).angle(), 0.0, 1e-9);
+  // Every sample on the way lies on the axis line (no sideways motion in the material).
+  for (const auto& t : sim.trace()) {
+    const Vec3<double> d = t.p_BC - X0.translation();
+    EXPECT_LE((d - d.dot(axis) * axis).norm(), 1e-6);
+  }
   EXPECT_NEAR(res.path_cycles(), std::ceil(0.4 / ur_control_period_s), 1.0);
 }
 
@@ -204,8 +220,8 @@ TEST(SimExecutor, ConsecutiveSessionsIgnoreLeftoverCommands) {
       c.close();
     }
     RtdeConnection conn(connection_options(sim));
-    Executor ex(conn, pose::ur3e<double>(), test_X_FC(), executor_options());
-    Isometry3<double> X0 = pose::forward(pose::ur3e<double>(), sim.actual_q()) * so.X_FC;
+    Executor ex(conn, arm_model(sim), test_X_FC(), executor_options());
+    Isometry3<double> X0 = pose::forward(sim.true_model(), sim.actual_q()) * test_X_FC();
     const auto res = ex.run(ring_path(X0, 0.5, 2.0, 20));
     ASSERT_TRUE(res.completed) << "session " << session << ": " << to_string(res.fault) << ": " << res.message;
   }

@@ -1,15 +1,18 @@
 #pragma once
-// Shared test rig: the loopback simulator in lock-step on free ports, an RTDE connection to it, and a
-// synthetic 6-DOF path (a small ring of TCP poses in front of the UR3e) until a planned one is used.
+// Shared test rig: the loopback simulator in lock-step on free ports, an RTDE connection to it, the
+// arm's calibrated kinematics read from the simulator's primary interface (as the reference executable
+// does), and a synthetic 6-DOF path (a small ring of TCP poses in front of the arm).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "toothprep/pose/ur_calibration.hpp"
 #include "toothprep/pose/ur_kinematics.hpp"
 #include "toothprep/robot/executor.hpp"
-#include "ur3e/rtde_connection.hpp"
-#include "ur3e/ursim.hpp"
+#include "toothprep/ur/primary_protocol.hpp"
+#include "toothprep/ur/rtde_connection.hpp"
+#include "toothprep/ur/ursim.hpp"
 
 namespace ur3e_test {
 
@@ -28,8 +31,13 @@ inline UrSimOptions lockstep_options() {
   UrSimOptions o;
   o.rtde_port = 0;
   o.script_port = 0;
+  o.primary_port = 0;
+  o.dashboard_port = 0;
   o.time_scale = 0;   // lock-step: deterministic in controller cycles on a loaded machine
   o.X_FC = test_X_FC();
+  o.unlock_delay_s = 0;
+  o.power_on_delay_s = 0.02;
+  o.brake_release_delay_s = 0.02;
   return o;
 }
 
@@ -47,9 +55,17 @@ inline ExecutorOptions executor_options() {
   return o;
 }
 
-/// The TCP pose at the simulator's initial joints.
-inline Isometry3<double> home_tcp(const UrSimOptions& o) {
-  return pose::forward(pose::ur3e<double>(), o.q_initial) * o.X_FC;
+/// The arm's calibrated kinematics as the executable gets them: read from the primary interface,
+/// checked against the nominal arm.
+inline pose::DhModel<double> arm_model(const UrSim& sim, const pose::UrModel<double>& nominal = pose::ur3e<double>()) {
+  const auto c = primary::read_calibration("127.0.0.1", sim.primary_port());
+  EXPECT_EQ(pose::check_calibration(nominal, c), "");
+  return pose::calibrated_model(nominal, c);
+}
+
+/// The TCP pose at the simulator's initial joints (the arm's true kinematics).
+inline Isometry3<double> home_tcp(const UrSim& sim, const UrSimOptions& o) {
+  return pose::forward(sim.true_model(), o.q_initial) * test_X_FC();
 }
 
 /// A ring of `n` poses of radius r_mm in the base XY plane through `centre` (orientation of X0 with a
@@ -69,6 +85,7 @@ inline RobotPath ring_path(const Isometry3<double>& X0, double r_mm, double feed
     p.time_s.push_back(p.time_s.back() + len / feed_mm_s);
     p.X_BC.push_back(X);
   }
+  p.tooth_z_B = X0.linear().col(2);
   return p;
 }
 
@@ -85,8 +102,8 @@ inline double distance_to_path(const RobotPath& path, const Vec3<double>& p) {
   return best;
 }
 
-inline std::size_t index_of_first(const std::vector<SimEvent>& ev, SimEvent::Kind k) {
-  for (std::size_t i = 0; i < ev.size(); ++i)
+inline std::size_t index_of_first(const std::vector<SimEvent>& ev, SimEvent::Kind k, std::size_t from = 0) {
+  for (std::size_t i = from; i < ev.size(); ++i)
     if (ev[i].kind == k) return i;
   return ev.size();
 }
@@ -95,6 +112,17 @@ inline std::size_t count_after(const std::vector<SimEvent>& ev, std::size_t from
   std::size_t n = 0;
   for (std::size_t i = from; i < ev.size(); ++i) n += ev[i].kind == k ? 1 : 0;
   return n;
+}
+
+/// The largest distance of the simulated TCP from `path` over the trace samples with applied_seq in
+/// [first_seq, last_seq] (the path part of a run).
+inline double max_path_deviation(const std::vector<TraceSample>& trace, const RobotPath& path, std::int32_t first_seq,
+                                 std::int32_t last_seq, std::size_t from = 0) {
+  double d = 0;
+  for (std::size_t i = from; i < trace.size(); ++i)
+    if (trace[i].applied_seq >= first_seq && trace[i].applied_seq <= last_seq)
+      d = std::max(d, distance_to_path(path, trace[i].p_BC));
+  return d;
 }
 
 }  // namespace ur3e_test

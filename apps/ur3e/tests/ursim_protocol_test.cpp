@@ -3,8 +3,11 @@
 // clients and for a "fieldbus" register, documented output types, text messages, start/pause.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "sim_fixture.hpp"
-#include "ur3e/rtde_client.hpp"
+#include "toothprep/robot/ur_state.hpp"
+#include "toothprep/ur/rtde_client.hpp"
 
 using namespace ur3e_test;
 using namespace toothprep::ur3e::rtde;
@@ -52,7 +55,7 @@ TEST(UrSimProtocol, HandshakeVersionAndDocumentedTypes) {
   EXPECT_NEAR(q[1], -1.5708, 1e-12);
   // actual_TCP_pose in metres.
   const auto X = toothprep::robot::from_ur_pose(std::get<Vector6d>(p1.values[3]));
-  EXPECT_NEAR((X.translation() - home_tcp(lockstep_options()).translation()).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((X.translation() - home_tcp(sim, lockstep_options()).translation()).norm(), 0.0, 1e-6);
   c.pause();
   c.send_text({"hello from the test", "test", 3});
   EXPECT_TRUE(sim.wait_for_event(SimEvent::text_message, 2.0));
@@ -209,4 +212,109 @@ TEST(UrSimProtocol, RefusesNonLoopbackPeersUnlessEnabled) {
   EXPECT_TRUE(toothprep::ur3e::net::is_loopback("127.0.0.1"));
   EXPECT_TRUE(toothprep::ur3e::net::is_loopback("localhost"));
   EXPECT_FALSE(toothprep::ur3e::net::is_loopback("10.0.0.1"));
+}
+
+TEST(UrSimProtocol, EveryGuideOutputFieldIsServedWithItsType) {
+  UrSim sim(paced());
+  sim.start();
+  const auto names = known_output_fields();
+  ASSERT_GE(names.size(), 95u);
+  // Spot checks against the RTDE guide's table (types as UR documents them).
+  const std::map<std::string, FieldType> guide = {
+      {"timestamp", FieldType::DOUBLE}, {"actual_TCP_pose", FieldType::VECTOR6D},
+      {"joint_mode", FieldType::VECTOR6INT32}, {"runtime_state", FieldType::UINT32},
+      {"robot_status_bits", FieldType::UINT32}, {"safety_status_bits", FieldType::UINT32},
+      {"actual_digital_input_bits", FieldType::UINT64}, {"elbow_position", FieldType::VECTOR3D},
+      {"tool_output_mode", FieldType::UINT8}, {"payload_cog", FieldType::VECTOR3D},
+      {"payload_inertia", FieldType::VECTOR6D}, {"script_control_line", FieldType::UINT32},
+      {"joint_position_deviation_ratio", FieldType::DOUBLE}, {"collision_detection_ratio", FieldType::DOUBLE},
+      {"time_scale_source", FieldType::INT32}, {"control_step", FieldType::UINT64},
+      {"target_gravity", FieldType::VECTOR3D}, {"tool_output_voltage", FieldType::INT32}};
+  // One recipe per connection and ≤ 2048 bytes per request: chunks of the whole list, each decoded.
+  std::size_t at = 0, checked = 0;
+  while (at < names.size()) {
+    std::vector<std::string> chunk;
+    std::size_t bytes = 0;
+    while (at < names.size() && bytes + names[at].size() + 1 < 1500) {
+      bytes += names[at].size() + 1;
+      chunk.push_back(names[at++]);
+    }
+    RtdeClient c;
+    c.connect("127.0.0.1", sim.rtde_port());
+    c.negotiate_protocol();
+    c.controller_version();
+    const Recipe& r = c.setup_outputs(chunk, 125);
+    ASSERT_EQ(r.types.size(), chunk.size());
+    for (std::size_t i = 0; i < chunk.size(); ++i)
+      if (auto it = guide.find(chunk[i]); it != guide.end()) {
+        EXPECT_EQ(r.types[i], it->second) << chunk[i];
+        ++checked;
+      }
+    c.start();
+    DataPackage p;
+    ASSERT_EQ(c.receive(p, 2.0), RtdeClient::Status::data);
+    EXPECT_EQ(p.values.size(), chunk.size());
+    c.close();
+  }
+  EXPECT_EQ(checked, guide.size());
+  sim.stop();
+}
+
+TEST(UrSimProtocol, AStandardClientsDefaultRecipeIsAccepted) {
+  // The 32 fields a general-purpose RTDE receive client asks for by default (ur_rtde-style), including
+  // joint_position_deviation_ratio, which the simulator used to refuse.
+  const std::vector<std::string> recipe = {
+      "timestamp", "target_q", "target_qd", "target_qdd", "target_current", "target_moment", "actual_q",
+      "actual_qd", "actual_current", "joint_control_output", "actual_TCP_pose", "actual_TCP_speed",
+      "actual_TCP_force", "target_TCP_pose", "target_TCP_speed", "actual_digital_input_bits", "joint_temperatures",
+      "actual_execution_time", "robot_mode", "joint_mode", "safety_mode", "actual_tool_accelerometer",
+      "speed_scaling", "target_speed_fraction", "actual_momentum", "actual_main_voltage", "actual_robot_voltage",
+      "actual_robot_current", "actual_joint_voltage", "actual_digital_output_bits", "runtime_state",
+      "joint_position_deviation_ratio"};
+  ASSERT_EQ(recipe.size(), 32u);
+  UrSim sim(paced());
+  sim.start();
+  RtdeClient c;
+  c.connect("127.0.0.1", sim.rtde_port());
+  c.negotiate_protocol();
+  c.controller_version();
+  const Recipe& r = c.setup_outputs(recipe, 500);
+  EXPECT_EQ(r.types.size(), 32u);
+  c.start();
+  DataPackage p;
+  ASSERT_EQ(c.receive(p, 2.0), RtdeClient::Status::data);
+  EXPECT_EQ(std::get<std::int32_t>(p.values[18]), 7);
+  sim.stop();
+}
+
+TEST(UrSimProtocol, StatusBitsFollowTheState) {
+  UrSim sim(paced());
+  sim.start();
+  RtdeClient c;
+  c.connect("127.0.0.1", sim.rtde_port());
+  c.negotiate_protocol();
+  c.controller_version();
+  c.setup_outputs({"robot_status_bits", "safety_status_bits", "safety_status"}, 500);
+  c.start();
+  DataPackage p;
+  ASSERT_EQ(c.receive(p, 2.0), RtdeClient::Status::data);
+  auto rb = RobotStatusBits::decode(std::get<std::uint32_t>(p.values[0]));
+  auto sb = SafetyStatusBits::decode(std::get<std::uint32_t>(p.values[1]));
+  EXPECT_TRUE(rb.power_on);
+  EXPECT_FALSE(rb.program_running);
+  EXPECT_TRUE(sb.normal);
+  EXPECT_FALSE(sb.stopped());
+  sim.inject(SimFault::protective_stop);
+  bool seen = false;
+  for (int k = 0; k < 200 && !seen; ++k) {
+    ASSERT_EQ(c.receive(p, 2.0), RtdeClient::Status::data);
+    sb = SafetyStatusBits::decode(std::get<std::uint32_t>(p.values[1]));
+    seen = std::get<std::int32_t>(p.values[2]) == 3;
+  }
+  ASSERT_TRUE(seen);
+  EXPECT_TRUE(sb.protective_stopped);
+  EXPECT_TRUE(sb.stopped_due_to_safety);
+  EXPECT_FALSE(sb.normal);
+  EXPECT_EQ(describe(sb), "protective stopped, stopped due to safety");
+  sim.stop();
 }

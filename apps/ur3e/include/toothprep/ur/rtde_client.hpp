@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "ur3e/net.hpp"
-#include "ur3e/rtde_protocol.hpp"
+#include "toothprep/ur/net.hpp"
+#include "toothprep/ur/rtde_protocol.hpp"
 
 namespace toothprep::ur3e::rtde {
 

@@ -1,14 +1,14 @@
 #pragma once
 /// \file
 /// `RobotConnection` over RTDE (port 30004) and the script port (30002): the backend the reference
-/// executable uses for a real UR3e and the tests use against the loopback simulator.
+/// executable uses for a real UR arm and the tests use against the loopback simulator.
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
 #include "toothprep/robot/robot_connection.hpp"
-#include "ur3e/rtde_client.hpp"
+#include "toothprep/ur/rtde_client.hpp"
 
 namespace toothprep::ur3e {
 
@@ -22,7 +22,10 @@ struct RtdeConnectionOptions {
   bool allow_remote = false;        ///< false: refuse anything but a loopback address (tests, simulator)
 };
 
-/// The output recipe the executor reads (in this order).
+/// The output recipe the executor reads (in this order): timestamp, actual_q, target_q, actual_TCP_pose,
+/// robot_mode, safety_mode, safety_status, runtime_state, speed_scaling, the program's acknowledge and
+/// status registers, the command register read back, target_speed_fraction, robot_status_bits,
+/// safety_status_bits, tcp_offset, payload, payload_cog.
 std::vector<std::string> state_fields(int register_offset);
 
 class RtdeConnection final : public robot::RobotConnection {
