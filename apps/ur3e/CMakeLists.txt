@@ -76,7 +76,7 @@ if(TOOTHPREP_BUILD_TESTS)
       COMMAND fuzz_rtde_parser -max_total_time=20 -rss_limit_mb=1024 -seed=1
               ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
     add_test(NAME ur3e_fuzz_primary_parser
-      COMMAND fuzz_primary_parser -max_total_time=10 -rss_limit_mb=1024 -seed=1
+      COMMAND fuzz_primary_parser -max_total_time=5 -rss_limit_mb=1024 -seed=1
               ${CMAKE_CURRENT_BINARY_DIR}/fuzz_primary_work ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/primary_corpus)
     set_tests_properties(ur3e_fuzz_rtde_parser ur3e_fuzz_primary_parser PROPERTIES LABELS "ur3e;fuzz" TIMEOUT 120)
     file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_primary_work)

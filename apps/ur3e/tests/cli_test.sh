@@ -39,6 +39,9 @@ expect_rc 0 "$UR3E" --version
 grep -q "^toothprep-ur3e " out.txt || fail "--version"
 expect_rc 0 "$URSIM" --help
 expect_rc 0 "$URSIM" --version
+expect_rc 0 "$URSIM" --rtde-port 0 --script-port 0 --primary-port 0 --dashboard-port 0 --json --duration 0.3
+python3 -c "import json; d=json.loads(open('out.txt').readline()); assert d['ports']['rtde'] > 0 and d['robot'].startswith('UR3e'), d" \
+  || fail "toothprep-ursim --json"
 expect_rc 2 "$UR3E" --plan plan --registration reg.txt --max-seconds abc
 grep -q -- "--max-seconds" err.txt || fail "--max-seconds abc: the message does not name the option"
 expect_rc 2 "$UR3E" --plan plan --registration reg.txt --no-such-option
@@ -78,6 +81,13 @@ assert d['preflight']['ready'], d" || { cat err.txt; fail "run on the simulator"
 grep -q "MOVING the robot" err.txt || fail "no announcement before moving"
 [ "$(wc -l < plan/run_log.csv)" -gt 1000 ] || fail "run log too short"
 head -1 plan/run_log.csv | grep -q "^t_s,phase,plan_index" || fail "run log header"
+# 5. Bad DH files (NaN, five joints): exit 5 naming the file and line, nothing connects.
+cp arm.dh nan.dh; sed -i '0,/^joint /s/^joint \([^ ]*\) \([^ ]*\) [^ ]*/joint \1 \2 nan/' nan.dh
+grep -v '^joint' arm.dh > five.dh; grep '^joint' arm.dh | head -5 >> five.dh
+expect_rc 5 "$UR3E" --plan plan --registration reg.txt --robot dh:nan.dh --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot
+grep -q "nan.dh:[0-9]*: joint 1 alpha is not a finite number (nan)" err.txt || { cat err.txt; fail "NaN DH message"; }
+expect_rc 5 "$UR3E" --plan plan --registration reg.txt --robot dh:five.dh --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot
+grep -q "five.dh: 5 joint lines, a 6-R arm needs exactly six" err.txt || { cat err.txt; fail "five-joint DH message"; }
 stop_sim
 grep -q "program_finished" main.log || fail "simulator log: program did not finish"
 [ "$(grep -c rtde_connected main.log)" -eq 1 ] || fail "only the real run may connect RTDE"

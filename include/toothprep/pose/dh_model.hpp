@@ -298,6 +298,7 @@ IkSolutions<S, 16> inverse(const DhModel<S>& m, const Isometry3<S>& X_BF) {
     UrIkOptions<S> so = UrIkOptions<S>::for_scalar();
     so.reach_slack = S(0.05);
     const auto near = inverse(*m.seed, X_BF, so);
+    std::optional<IkSolutions<S>> far;
     const S pi = std::numbers::pi_v<S>;
     const S a2 = m.seed->a2_mm, a3 = m.seed->a3_mm;
     auto side_ok = [&](const JointVector<S>& q, IkBranch b) {
@@ -347,13 +348,34 @@ IkSolutions<S, 16> inverse(const DhModel<S>& m, const Isometry3<S>& X_BF) {
       // may have no seed of its own or one that does not converge: start from the near seeds of the
       // same shoulder moved onto this branch's side. Far outside, the branch has no solution.
       // Candidates: the wrist-flipped, elbow-mirrored, then both-changed neighbour of this branch.
+      bool any_near = near[i].valid;
       for (std::size_t j : {i ^ 2u, i ^ 1u, i ^ 3u}) {
+        any_near = any_near || near[j].valid;
         if (done) break;
         if (!near[j].valid) continue;
         const auto rj = solve(JointVector<S>(near[j].q), b);
         if (converged(rj) && side_ok(rj.q, b)) {
           r = rj;
           done = true;
+        }
+      }
+      // Last resort, when this shoulder has no seed even near the boundary (a pose close to the wrist
+      // singularity, where the seed arm's wrist centre and the true arm's differ most): seeds clamped
+      // from much further out. Poor seeds, but the damping makes them converge when a solution exists.
+      if (!done && !any_near) {
+        if (!far) {
+          UrIkOptions<S> fo = UrIkOptions<S>::for_scalar();
+          fo.reach_slack = S(0.5);
+          far = inverse(*m.seed, X_BF, fo);
+        }
+        for (std::size_t j : {i, i ^ 2u, i ^ 1u, i ^ 3u}) {
+          if (done) break;
+          if (!(*far)[j].valid) continue;
+          const auto rj = solve(JointVector<S>((*far)[j].q), b);
+          if (converged(rj) && side_ok(rj.q, b)) {
+            r = rj;
+            done = true;
+          }
         }
       }
       if (done) out[i] = detail::to_solution(m, r, b, true);
