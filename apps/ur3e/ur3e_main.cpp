@@ -75,6 +75,11 @@ struct Out {
   }
 };
 
+/// A plan folder that `toothprep plan`'s safety gate did not pass: refused before anything connects (exit 3).
+struct PlanRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 pose::JointVector<double> parse_q(const std::string& s) {
   pose::JointVector<double> q;
   std::stringstream ss(s);
@@ -107,6 +112,17 @@ std::string fmt_pose(const Isometry3<double>& X) {
 /// (scan frame, axis and yaw per row).
 RobotPath load_path(const fs::path& dir, const Isometry3<double>& X_BS, std::vector<double>& feeds,
                     std::string& source) {
+  // A plan folder of `toothprep plan` carries the safety gate's verdict: a blocked plan (whose toolpath
+  // --allow-unsafe kept for study) is neither scripted nor executed (docs/safety.md).
+  if (fs::exists(dir / "plan.json")) {
+    std::ifstream f(dir / "plan.json");
+    const auto j = nlohmann::json::parse(f, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw InputError((dir / "plan.json").string() + ": not valid JSON");
+    const auto passed = [](const json& o) { return o.contains("safe") && o["safe"].is_boolean() && o["safe"].get<bool>(); };
+    if (!passed(j) || (j.contains("safety") && !(j["safety"].is_object() && passed(j["safety"]))))
+      throw PlanRefused((dir / "plan.json").string() +
+                       ": this plan did not pass toothprep's safety gate (see its report.html); it is neither scripted nor executed");
+  }
   RobotPath p;
   if (fs::exists(dir / "toolpath.json")) {
     source = (dir / "toolpath.json").string();
@@ -336,6 +352,8 @@ int main(int argc, char** argv) {
       if (!has) throw InputError(st.calibration_file + ": no checksum line: not a recorded calibration");
       recorded = pose::calibration_of(m, ck);
     }
+  } catch (const PlanRefused& e) {
+    return out.finish(exit_refused, "refused", std::string(e.what()) + "; nothing was sent");
   } catch (const std::exception& e) {
     return out.finish(exit_input, "input_error", e.what());
   }

@@ -1,9 +1,9 @@
 #!/bin/sh
 # toothprep-ur3e against toothprep-ursim, loopback only, free ports: --help, --version, usage errors
 # (exit 2), the dry run (connects nothing, JSON), the refusals before motion (resume index beyond the
-# path: exit 3; Local control, a calibration checksum that is not the recorded one: exit 4 — with no
-# program started), recording the calibration, and a complete run with the recorded calibration and
-# a run log.
+# path, a plan folder the safety gate did not pass: exit 3; Local control, a calibration checksum that
+# is not the recorded one: exit 4 — with no program started), bad DH files (exit 5), recording the
+# calibration, and a complete run with the recorded calibration and a run log.
 # usage: cli_test.sh UR3E URSIM WORKDIR
 set -eu
 UR3E=$1; URSIM=$2; WORK=$3
@@ -69,6 +69,23 @@ python3 -c "import json,sys; d=json.load(open('out.txt')); assert d['exit_code']
 # 3. --resume-from beyond the path: exit 3, nothing connects.
 expect_rc 3 "$UR3E" --plan plan --registration reg.txt --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot --resume-from 61
 grep -q "beyond the path" err.txt || fail "resume index message"
+# 3b. A plan folder the safety gate did not pass (plan.json says so, or lacks the verdict): exit 3,
+#     no program.script, nothing connects (the simulator log below counts the RTDE connections).
+mkdir -p blocked; cp plan/toolpath.csv blocked/
+printf '{"safe": false, "safety": {"safe": false, "checks": []}}\n' > blocked/plan.json
+expect_rc 3 "$UR3E" --plan blocked --registration reg.txt --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot
+grep -q "did not pass toothprep's safety gate" err.txt || { cat err.txt; fail "blocked plan message"; }
+[ -e blocked/program.script ] && fail "a blocked plan got a program.script"
+expect_rc 3 "$UR3E" --plan blocked --registration reg.txt
+[ -e blocked/program.script ] && fail "a blocked plan got a program.script (dry run)"
+printf '{"safe": true, "safety": {"safe": false}}\n' > blocked/plan.json
+expect_rc 3 "$UR3E" --plan blocked --registration reg.txt --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot --resume-from 3
+printf '{"tool": "toothprep"}\n' > blocked/plan.json
+expect_rc 3 "$UR3E" --plan blocked --registration reg.txt --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot
+printf '{"safe": tru' > blocked/plan.json
+expect_rc 5 "$UR3E" --plan blocked --registration reg.txt --robot-ip 127.0.0.1 $PORTS --yes-move-the-robot
+grep -q "plan.json: not valid JSON" err.txt || fail "invalid plan.json message"
+[ -e blocked/program.script ] && fail "a blocked plan got a program.script"
 # 4. Record the calibration (reads the primary interface only), then a run with it and a run log.
 expect_rc 0 "$UR3E" --robot-ip 127.0.0.1 $PORTS --save-calibration arm.dh
 grep -q "^checksum " arm.dh || fail "the saved calibration has no checksum"
