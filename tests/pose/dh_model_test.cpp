@@ -106,7 +106,8 @@ TEST(DhModel, ReproducesTheUr3eAnalyticInverseOn10kPoses) {
         ++skipped;   // this branch is near a singularity for this pose: not a 1e-9 comparison
         continue;
       }
-      ASSERT_TRUE(num[b].valid) << "pose " << poses << " branch " << b << ": q " << q.transpose();
+      EXPECT_TRUE(num[b].valid) << "pose " << poses << " branch " << b << ": q " << q.transpose();
+      if (!num[b].valid) continue;
       EXPECT_EQ(num[b].branch, exact[b].branch);
       const double g = joint_gap(num[b].q, e);
       worst = std::max(worst, g);

@@ -348,9 +348,7 @@ IkSolutions<S, 16> inverse(const DhModel<S>& m, const Isometry3<S>& X_BF) {
       // may have no seed of its own or one that does not converge: start from the near seeds of the
       // same shoulder moved onto this branch's side. Far outside, the branch has no solution.
       // Candidates: the wrist-flipped, elbow-mirrored, then both-changed neighbour of this branch.
-      bool any_near = near[i].valid;
       for (std::size_t j : {i ^ 2u, i ^ 1u, i ^ 3u}) {
-        any_near = any_near || near[j].valid;
         if (done) break;
         if (!near[j].valid) continue;
         const auto rj = solve(JointVector<S>(near[j].q), b);
@@ -359,10 +357,10 @@ IkSolutions<S, 16> inverse(const DhModel<S>& m, const Isometry3<S>& X_BF) {
           done = true;
         }
       }
-      // Last resort, when this shoulder has no seed even near the boundary (a pose close to the wrist
-      // singularity, where the seed arm's wrist centre and the true arm's differ most): seeds clamped
-      // from much further out. Poor seeds, but the damping makes them converge when a solution exists.
-      if (!done && !any_near) {
+      // Then, when this shoulder's seeds did not converge (a pose close to the wrist singularity, where
+      // the seed arm's wrist centre and the true arm's differ most): seeds clamped from much further
+      // out. Poor seeds, but the damping makes them converge when a solution exists.
+      if (!done) {
         if (!far) {
           UrIkOptions<S> fo = UrIkOptions<S>::for_scalar();
           fo.reach_slack = S(0.5);
@@ -379,6 +377,20 @@ IkSolutions<S, 16> inverse(const DhModel<S>& m, const Isometry3<S>& X_BF) {
         }
       }
       if (done) out[i] = detail::to_solution(m, r, b, true);
+    }
+    // Finally, a branch still without a solution starts from a solved neighbour of the same shoulder
+    // moved onto its side: a solution of the true arm, so the mirror image is nearly one too.
+    for (std::size_t i = 0; i < 8; ++i) {
+      if (out[i].valid) continue;
+      const IkBranch b = IkBranch::from_id(static_cast<int>(i));
+      for (std::size_t j : {i ^ 2u, i ^ 1u, i ^ 3u}) {
+        if (!out[j].valid) continue;
+        const auto rj = solve(JointVector<S>(out[j].q), b);
+        if (converged(rj) && side_ok(rj.q, b)) {
+          out[i] = detail::to_solution(m, rj, b, true);
+          break;
+        }
+      }
     }
     return out;
   }
