@@ -132,7 +132,7 @@ check plan_allow_unsafe 3 "$exe" "${plan34[@]}" --out "$work/plan34u" --allow-un
 # The executor refuses a plan the gate blocked, even with its toolpath on disk.
 ur3e="$(dirname "$exe")/../ur3e/toothprep-ur3e"
 if [ -x "$ur3e" ]; then
-  check ur3e_refuses_unsafe 2 "$ur3e" --plan "$work/plan34u" --registration "$work/plan34u/registration.txt"
+  check ur3e_refuses_unsafe 3 "$ur3e" --plan "$work/plan34u" --registration "$work/plan34u/registration.txt"
   expect_text ur3e_refuses_unsafe "safety gate"
   [ -e "$work/plan34u/program.script" ] && { echo "FAIL ur3e_refuses_unsafe: program.script written"; fail=1; }
 fi
