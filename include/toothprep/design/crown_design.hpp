@@ -12,17 +12,69 @@
 #include "toothprep/core/eigen_types.hpp"
 #include "toothprep/core/tolerances.hpp"
 #include "toothprep/core/tooth_kind.hpp"
+#include "toothprep/design/clinical_crown.hpp"
 #include "toothprep/mesh/tri_mesh.hpp"
 
 namespace toothprep {
+
+/// Options of the insertion-axis search (`choose_insertion_axis`, design/insertion_axis.hpp).
+template <class S>
+struct InsertionAxisOptions {
+  /// The direction to stay near (any length; occlusal). Unset: the design's `occlusal_normal_S`,
+  /// else the tooth's long axis (a whole tooth's averaged with its neighbours', `robust_long_axis`).
+  std::optional<Vec3<S>> reference_S = {};
+  std::string reference = {};       ///< words for the reference in reports (default: what it is)
+  S max_tilt_deg = S(20);           ///< the search cone's half-angle about the reference, [0, 80)
+  S tilt_step_deg = S(2.5);         ///< ring spacing (and about the azimuth spacing along a ring)
+  /// Sought above the design's `neighbour_clearance_mm`: the search samples fewer half-planes than
+  /// the design, so its clearance is a little optimistic.
+  S clearance_margin_mm = S(0.03);
+  int angular_samples = 72;         ///< half-planes of each evaluation (≥ 16)
+  int max_designs = 4;              ///< designs tried on the best-ranked axes until one succeeds (≥ 1)
+};
+
+/// One evaluated candidate axis of the search.
+template <class S>
+struct AxisCandidate {
+  Vec3<S> axis_S = Vec3<S>::UnitZ();  ///< unit, occlusal, scan frame
+  S tilt_deg = 0;                     ///< from the reference
+  S clearance_mm = 0;                 ///< footprint clearance from the neighbours (2 when ≥ 2 mm)
+};
+
+/// The insertion axis used and how it was found.
+template <class S>
+struct InsertionAxis {
+  Vec3<S> axis_S = Vec3<S>::UnitZ();       ///< unit, occlusal, scan frame
+  /// "given" (the caller's), "searched" (clears the neighbours near the reference) or "long axis"
+  /// (no neighbours and no occlusal normal: the tooth's long axis from its shape).
+  std::string source = "long axis";
+  Vec3<S> reference_S = Vec3<S>::UnitZ();  ///< the direction searched about (unit, occlusal)
+  std::string reference;                   ///< what it is, in words
+  S tilt_deg = 0;                          ///< angle between the axis and the reference
+  /// The direction the search prefers within the cone: the tooth's own long axis (unit, occlusal).
+  Vec3<S> preferred_S = Vec3<S>::UnitZ();
+  /// Footprint clearance along the axis at the search's sampling (+inf: no neighbours).
+  S clearance_mm = std::numeric_limits<S>::infinity();
+  bool clears = true;                      ///< the search found an axis clearing the neighbours
+  int designs_tried = 1;                   ///< designs made until one succeeded
+  std::vector<AxisCandidate<S>> ranked;    ///< every evaluated candidate, best first
+};
 
 /// Parameters of a full-crown preparation design. Defaults: the paper's clinical values.
 template <class S>
 struct CrownDesignOptions {
   ToothKind tooth = ToothKind::molar;
-  /// Insertion axis in S (any length; its sign points occlusally). Unset: the tooth's long axis from
-  /// its shape (`estimate_long_axis`).
+  /// Insertion axis in S (any length; its sign points occlusally). Unset: with neighbours (or an
+  /// occlusal normal), the axis that clears the neighbours nearest the reference (`axis_search`);
+  /// else the tooth's long axis from its shape (`estimate_long_axis`, or a whole tooth's long axis).
   std::optional<Vec3<S>> insertion_axis_S = {};
+  /// The occlusal-plane normal of the arch (occlusal side), when known (`DentalArch::occlusal_S`):
+  /// the reference the insertion axis is searched about, and reported against.
+  std::optional<Vec3<S>> occlusal_normal_S = {};
+  InsertionAxisOptions<S> axis_search = {};
+  /// A whole tooth (crown and roots) is cut at its cervical line and designed on its crown
+  /// (`find_clinical_crown`); `mode = crown` designs on the input as it is.
+  ClinicalCrownOptions<S> clinical_crown = {};
   S axial_reduction_mm = S(1.2);     ///< minimum distance of the axial wall from the unprepared surface
   S occlusal_reduction_mm = S(1.8);  ///< minimum distance of the occlusal/incisal surface from it
   S shoulder_width_mm = S(1.0);      ///< radial width of the flat shoulder (> 0); wider where needed
@@ -44,9 +96,14 @@ struct CrownDesignOptions {
   /// keeps `neighbour_clearance_mm` from the neighbours' footprint: the planner keeps the bur inside
   /// that footprint, so the plan then cannot touch them. Reported either way.
   std::vector<TriMesh<S>> neighbours_S = {};
-  S neighbour_clearance_mm = S(0.02);
+  /// The footprint clearance sought: the plan gate's bur clearance (0.05 mm, `toothprep plan
+  /// --bur-clearance`) plus 0.03 mm for the planner's sampling of the footprint.
+  S neighbour_clearance_mm = S(0.08);
   S line_angle_radius_mm = S(0.5);   ///< fillet radius of the occluso-axial line angle (0: sharp)
   S min_remaining_mm = S(0.5);       ///< warn where the stump is thinner than this about the axis
+  /// Prepared vertices at most this far outside the unprepared tooth are pulled 0.01 mm inside it
+  /// (toward the axis, warned); a design with any further outside is refused (ok = false).
+  S max_pull_in_mm = S(0.2);
   int angular_samples = 180;         ///< number of half-planes θ (≥ 16)
   S profile_step_mm = S(0.15);       ///< spacing of the profile samples along each half-plane
   S grid_step_mm = S(0.15);          ///< spacing of the occlusal height field
@@ -78,7 +135,10 @@ struct CrownDesignReport {
   /// footprint of the neighbours above the lowest margin point (negative: they overlap it; +inf when
   /// no neighbours were given).
   S min_neighbour_clearance_mm = std::numeric_limits<S>::infinity();
-  int outside_vertices = 0;                  ///< prepared vertices (off the finishing line) outside the tooth
+  /// Prepared vertices (off the finishing line) outside the unprepared tooth: a design with any is
+  /// refused (ok = false), so this is 0 on every returned design.
+  int outside_vertices = 0;
+  S max_outside_mm = 0;                      ///< how far the worst of them lies outside
   std::vector<Vec3<S>> thin_points_S;        ///< prepared points thinner than `min_remaining_mm`
   std::vector<std::string> warnings;
 };
@@ -94,6 +154,12 @@ struct CrownDesign {
   MatX3<S> line_angle_S;              ///< the occluso-axial line angle (middle of the fillet), closed loop
   Isometry3<S> X_SD = Isometry3<S>::Identity();  ///< design frame in S (z = insertion axis)
   Vec3<S> insertion_axis_S = Vec3<S>::UnitZ();
+  InsertionAxis<S> axis;                      ///< how the insertion axis was chosen
+  /// Angle between the insertion axis and `occlusal_normal_S` (when given), degrees.
+  std::optional<S> axis_to_occlusal_normal_deg;
+  /// The clinical-crown search on the input: `found` when a whole tooth was cut at its cervical line
+  /// and the design made on `clinical_crown.crown_S`.
+  ClinicalCrown<S> clinical_crown;
   CrownDesignReport<S> report;
 };
 

@@ -41,6 +41,7 @@ Topology validate_crown_input(const M& unprepared_S, const CrownDesignOptions<S>
   if (opt.angular_samples < 16) fail_input("angular_samples must be >= 16");
   if (!(opt.profile_step_mm > 0) || !(opt.grid_step_mm > 0)) fail_input("profile_step_mm and grid_step_mm must be positive");
   if (!(opt.safety_mm >= 0) || !(opt.min_remaining_mm >= 0)) fail_input("safety_mm and min_remaining_mm must be >= 0");
+  if (!(opt.max_pull_in_mm >= 0 && opt.max_pull_in_mm <= 1)) fail_input("max_pull_in_mm must be in [0, 1]");
   if (opt.margin_S && opt.margin_S->rows() < 3) fail_input("the margin polyline needs at least 3 points");
   if (opt.margin_S && !opt.margin_S->allFinite()) fail_input("the margin polyline has a non-finite point");
   if (!(opt.max_margin_slope_deg > 0 && opt.max_margin_slope_deg <= 90)) fail_input("max_margin_slope_deg must be in (0, 90]");

@@ -7,6 +7,7 @@
 /// 2D footprint geometry it is measured with (design frame XY).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -39,27 +40,117 @@ inline double segment_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& 
   return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d), point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
-/// Clearance of each edge (θ_j → θ_j+1) of the star-shaped footprint polygon (radius r_j at θ_j)
+/// The neighbours' footprint segments with a uniform 2D grid over their boxes, so that the
+/// segments near a query box are found without visiting all of them.
+struct FootprintIndex {
+  std::vector<Seg2> segs;
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero();
+  double cell = 1.0;
+  int nx = 0, ny = 0;
+  std::vector<std::vector<int>> cells;  ///< segment ids whose box meets each cell (row-major)
+  mutable std::vector<int> stamp;       ///< per segment: the last query that visited it
+  mutable int query = 0;
+
+  FootprintIndex() = default;
+  explicit FootprintIndex(std::vector<Seg2> s, double cell_mm = 1.0) : segs(std::move(s)), cell(cell_mm) {
+    if (segs.empty()) return;
+    Eigen::Vector2d hi = Eigen::Vector2d::Constant(-1e300);
+    lo = Eigen::Vector2d::Constant(1e300);
+    for (const Seg2& g : segs) {
+      lo = lo.cwiseMin(g.a).cwiseMin(g.b);
+      hi = hi.cwiseMax(g.a).cwiseMax(g.b);
+    }
+    nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 1);
+    ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 1);
+    cells.assign(std::size_t(nx) * std::size_t(ny), {});
+    for (std::size_t k = 0; k < segs.size(); ++k) {
+      const auto [i0, j0, i1, j1] = range(segs[k].a.cwiseMin(segs[k].b), segs[k].a.cwiseMax(segs[k].b));
+      for (int jj = j0; jj <= j1; ++jj)
+        for (int ii = i0; ii <= i1; ++ii) cells[std::size_t(jj) * std::size_t(nx) + std::size_t(ii)].push_back(int(k));
+    }
+    stamp.assign(segs.size(), -1);
+  }
+  /// Cell index range covering the box [a, b] (clamped to the grid).
+  std::array<int, 4> range(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+    const auto ix = [&](double x) { return std::clamp(static_cast<int>(std::floor((x - lo.x()) / cell)), 0, nx - 1); };
+    const auto iy = [&](double y) { return std::clamp(static_cast<int>(std::floor((y - lo.y()) / cell)), 0, ny - 1); };
+    return {ix(a.x()), iy(a.y()), ix(b.x()), iy(b.y())};
+  }
+  /// Calls f(segment) once for every segment whose box may meet the box [a, b] (a superset: the
+  /// caller tests the boxes itself).
+  template <class F>
+  void near(const Eigen::Vector2d& a, const Eigen::Vector2d& b, F&& f) const {
+    if (segs.empty()) return;
+    if (b.x() < lo.x() - cell || b.y() < lo.y() - cell || a.x() > lo.x() + nx * cell + cell || a.y() > lo.y() + ny * cell + cell) return;
+    ++query;
+    const auto [i0, j0, i1, j1] = range(a, b);
+    for (int jj = j0; jj <= j1; ++jj)
+      for (int ii = i0; ii <= i1; ++ii)
+        for (int k : cells[std::size_t(jj) * std::size_t(nx) + std::size_t(ii)]) {
+          if (stamp[std::size_t(k)] == query) continue;
+          stamp[std::size_t(k)] = query;
+          f(segs[std::size_t(k)]);
+        }
+  }
+};
+
+/// Clearance of each edge (θ_j → θ_j+1) of the star-shaped footprint polygon (radius r_j > 0 at θ_j)
 /// from the neighbour segments: the smallest distance to any of them, negative (minus the depth)
 /// where a segment end lies inside the polygon. Edges further than 2 mm from everything report 2.
-inline std::vector<double> footprint_edge_clearance(const std::vector<double>& r, const std::vector<double>& th, const std::vector<Seg2>& segs) {
+inline std::vector<double> footprint_edge_clearance(const std::vector<double>& r, const std::vector<double>& th, const FootprintIndex& index) {
+  const std::vector<Seg2>& segs = index.segs;
   const std::size_t n = r.size();
   std::vector<Eigen::Vector2d> P(n);
   for (std::size_t j = 0; j < n; ++j) P[j] = r[j] * Eigen::Vector2d(std::cos(th[j]), std::sin(th[j]));
   std::vector<double> c(n, 2.0);
+  Eigen::Vector2d plo = P[0], phi = P[0];
+  for (const auto& q : P) {
+    plo = plo.cwiseMin(q);
+    phi = phi.cwiseMax(q);
+  }
+  const double sector = 2 * std::numbers::pi / double(n);
   const auto inside = [&](const Eigen::Vector2d& p) {
+    // Outside the polygon's box (by more than rounding): outside, as the crossing test finds.
+    if (p.x() < plo.x() - 1e-9 || p.y() < plo.y() - 1e-9 || p.x() > phi.x() + 1e-9 || p.y() > phi.y() + 1e-9) return false;
+    // Star-shaped about the origin: a point in the angular sector of edge j is inside iff it lies to
+    // the left of that edge. Decided here when clearly so (away from the sector's bounds and the
+    // edge's line); the crossing test below decides the rest.
+    {
+      double ang = std::atan2(p.y(), p.x());
+      if (ang < 0) ang += 2 * std::numbers::pi;
+      const double u = ang / sector;
+      const double fl = std::floor(u);
+      if (u - fl > 1e-6 && fl + 1 - u > 1e-6 && p.norm() > 1e-6) {
+        const std::size_t j = static_cast<std::size_t>(fl) % n;
+        const Eigen::Vector2d e = P[(j + 1) % n] - P[j], w = p - P[j];
+        const double cr = e.x() * w.y() - e.y() * w.x();
+        if (std::abs(cr) > 1e-6 * e.norm()) return cr > 0;
+      }
+    }
     bool in = false;
     for (std::size_t i = 0, k = n - 1; i < n; k = i++)
       if ((P[i].y() > p.y()) != (P[k].y() > p.y()) && p.x() < (P[k].x() - P[i].x()) * (p.y() - P[i].y()) / (P[k].y() - P[i].y()) + P[i].x()) in = !in;
     return in;
   };
+  // c_j = min(2, distance to the nearest segment). A segment at distance < d has its box within d of
+  // the edge's box (L∞), so a first pass over the segments within 0.3 mm, then one within the
+  // distance found (if larger), gives the same minimum as testing every segment within 2 mm.
+  const auto meets = [](const Seg2& g, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+    return !(std::max(g.a.x(), g.b.x()) < lo.x() || std::min(g.a.x(), g.b.x()) > hi.x() || std::max(g.a.y(), g.b.y()) < lo.y() || std::min(g.a.y(), g.b.y()) > hi.y());
+  };
   for (std::size_t j = 0; j < n; ++j) {
     const Eigen::Vector2d &a = P[j], &b = P[(j + 1) % n];
-    const Eigen::Vector2d lo = a.cwiseMin(b).array() - 2.0, hi = a.cwiseMax(b).array() + 2.0;
-    for (const Seg2& g : segs) {
-      if (std::max(g.a.x(), g.b.x()) < lo.x() || std::min(g.a.x(), g.b.x()) > hi.x() || std::max(g.a.y(), g.b.y()) < lo.y() || std::min(g.a.y(), g.b.y()) > hi.y()) continue;
-      c[j] = std::min(c[j], segment_distance(a, b, g.a, g.b));
-    }
+    const double near_mm = 0.3;
+    const Eigen::Vector2d lo1 = a.cwiseMin(b).array() - near_mm, hi1 = a.cwiseMax(b).array() + near_mm;
+    index.near(lo1, hi1, [&](const Seg2& g) {
+      if (meets(g, lo1, hi1)) c[j] = std::min(c[j], segment_distance(a, b, g.a, g.b));
+    });
+    if (c[j] <= near_mm) continue;
+    const double reach = std::min(2.0, c[j]);
+    const Eigen::Vector2d lo = a.cwiseMin(b).array() - reach, hi = a.cwiseMax(b).array() + reach;
+    index.near(lo, hi, [&](const Seg2& g) {
+      if (meets(g, lo, hi) && !meets(g, lo1, hi1)) c[j] = std::min(c[j], segment_distance(a, b, g.a, g.b));
+    });
   }
   for (const Seg2& g : segs)
     for (const Eigen::Vector2d* p : {&g.a, &g.b}) {
@@ -173,7 +264,7 @@ CrownMargin design_margin(const CrownFrame& fr, const CrownDesignOptions<S>& opt
   // and come near the tooth, projected along the insertion axis.
   double zlow = 1e300;
   for (int j = 0; j < nt; ++j) zlow = std::min(zlow, opt.margin_S ? zm[std::size_t(j)] : zc[std::size_t(j)]);
-  const std::vector<Seg2> nb_segments = neighbour_footprint(fr, opt.neighbours_S, zlow);
+  const FootprintIndex nb_segments(neighbour_footprint(fr, opt.neighbours_S, zlow));
   const auto set_radii = [&]() -> std::string {
     for (int j = 0; j < nt; ++j) {
       const auto r = fr.outer(j, zm[std::size_t(j)]);

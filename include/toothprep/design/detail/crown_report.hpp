@@ -53,7 +53,10 @@ void measure_crown_design(const CrownFrame& fr, const CrownMargin& mg, const Cro
           if (i >= p.wall_begin && i < p.occ_begin) stump = std::min(stump, q.r);
           const auto cp = fr.tree.closest_point(x);
           const double d = std::sqrt(cp.sq_distance);
-          if ((x - cp.point).dot(fr.ug.N.row(cp.face).transpose()) > 1e-9 && d > 1e-6) ++rep.outside_vertices;
+          if ((x - cp.point).dot(fr.ug.N.row(cp.face).transpose()) > 1e-9 && d > 1e-6) {
+            ++rep.outside_vertices;
+            rep.max_outside_mm = std::max(rep.max_outside_mm, S(d));
+          }
           // Closest points on the cervical cap (a cut, not enamel: faces turned > 60° downward) are
           // not reductions.
           const bool on_cap = fr.ug.N(cp.face, 2) < -0.5;
