@@ -66,7 +66,9 @@ TEST(InsertionAxis, LeaningReferenceIsCorrectedUntilTheFootprintClears) {
   EXPECT_LT(deg(ax.axis_S, Eigen::Vector3d::UnitZ()), 1.0);
   // Nearest the preferred direction: no clearing candidate lies nearer z.
   for (const auto& c : ax.ranked) {
-    if (c.clearance_mm >= target) EXPECT_GE(deg(c.axis_S, Eigen::Vector3d::UnitZ()) + 1e-9, deg(ax.axis_S, Eigen::Vector3d::UnitZ()));
+    if (c.clearance_mm >= target) {
+      EXPECT_GE(deg(c.axis_S, Eigen::Vector3d::UnitZ()) + 1e-9, deg(ax.axis_S, Eigen::Vector3d::UnitZ()));
+    }
   }
   // The design made on it keeps the clearance at its finer sampling.
   o.angular_samples = 96;
