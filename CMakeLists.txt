@@ -16,9 +16,17 @@ if(TOOTHPREP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+list(PREPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
+# Clipper (Debian's libpolyclipping-dev) is compiled code; the offset in planning/ needs it. Found by
+# cmake/FindPolyclipping.cmake, which is installed with the package so consumers need no pkg-config.
+find_package(Polyclipping REQUIRED)
+
+# toothprep/version.hpp, generated from the project version (one source for C++, Python and the CLI).
+set(TOOTHPREP_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/include)
+configure_file(cmake/version.hpp.in ${TOOTHPREP_GENERATED_INCLUDE}/toothprep/version.hpp @ONLY)
 
 # toothprep::core - the header-only library: mesh, io, analysis, contact, planning, pose, simulation.
 add_library(toothprep_core INTERFACE)
@@ -26,14 +34,10 @@ add_library(toothprep::core ALIAS toothprep_core)
 set_target_properties(toothprep_core PROPERTIES EXPORT_NAME core)
 target_include_directories(toothprep_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${TOOTHPREP_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(toothprep_core INTERFACE Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
+target_link_libraries(toothprep_core INTERFACE Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json Polyclipping::polyclipping)
 target_compile_features(toothprep_core INTERFACE cxx_std_20)
-
-# Clipper (libpolyclipping) is compiled code in Debian; the offset in planning/ needs it.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET GLOBAL polyclipping)
-target_link_libraries(toothprep_core INTERFACE PkgConfig::POLYCLIPPING)
 
 # toothprep::safety - explicit collision checks; the only part that needs FCL and libccd.
 find_package(fcl 0.6 REQUIRED)
@@ -49,15 +53,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(toothprep_warnings INTERFACE -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
 endif()
 
-install(TARGETS toothprep_core toothprep_safety EXPORT toothprepTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT toothprepTargets NAMESPACE toothprep:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep)
-configure_package_config_file(cmake/toothprepConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/toothprepConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
-install(FILES ${PROJECT_BINARY_DIR}/toothprepConfig.cmake ${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep)
+# The shipped data: the bur catalogue (data/burs.json) and the handpiece models.
+set(TOOTHPREP_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/toothprep)
+set(TOOTHPREP_BUR_CATALOGUE ${PROJECT_SOURCE_DIR}/data/burs.json)
+install(FILES ${TOOTHPREP_BUR_CATALOGUE} DESTINATION ${TOOTHPREP_INSTALL_DATADIR})
+install(DIRECTORY data/handpiece DESTINATION ${TOOTHPREP_INSTALL_DATADIR})
 
 if(TOOTHPREP_BUILD_TESTS)
   enable_testing()
@@ -75,3 +75,48 @@ endif()
 if(TOOTHPREP_BUILD_PYTHON AND EXISTS ${PROJECT_SOURCE_DIR}/python/CMakeLists.txt)
   add_subdirectory(python)
 endif()
+
+# The installed package, one export per component (cmake/toothprepConfig.cmake.in): a consumer of
+# toothprep::core needs neither FCL nor pkg-config. `ur` is a component when the build defines the
+# toothprep::ur target (the UR driver).
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${TOOTHPREP_GENERATED_INCLUDE}/toothprep/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/toothprep)
+set(TOOTHPREP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep)
+install(TARGETS toothprep_core EXPORT toothprepCoreTargets)
+install(EXPORT toothprepCoreTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
+install(TARGETS toothprep_safety EXPORT toothprepSafetyTargets)
+install(EXPORT toothprepSafetyTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
+set(TOOTHPREP_COMPONENTS core safety)
+set(TOOTHPREP_UR_NEEDS "")
+if(TARGET toothprep::ur)
+  get_target_property(_ur toothprep::ur ALIASED_TARGET)
+  if(NOT _ur)
+    set(_ur toothprep::ur)
+  endif()
+  set_target_properties(${_ur} PROPERTIES EXPORT_NAME ur)
+  # The driver may build on the collision checks: then `ur` loads `safety` too.
+  get_target_property(_ur_links ${_ur} LINK_LIBRARIES)
+  get_target_property(_ur_iface ${_ur} INTERFACE_LINK_LIBRARIES)
+  if("${_ur_links};${_ur_iface}" MATCHES "toothprep(_|::)safety")
+    set(TOOTHPREP_UR_NEEDS safety)
+  endif()
+  install(TARGETS ${_ur} EXPORT toothprepUrTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT toothprepUrTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
+  list(APPEND TOOTHPREP_COMPONENTS ur)
+endif()
+configure_package_config_file(cmake/toothprepConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/toothprepConfig.cmake
+  INSTALL_DESTINATION ${TOOTHPREP_CMAKE_DIR}
+  PATH_VARS TOOTHPREP_INSTALL_DATADIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/toothprepConfig.cmake ${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake
+  cmake/FindPolyclipping.cmake DESTINATION ${TOOTHPREP_CMAKE_DIR})
+
+# pkg-config files (relocatable: the prefix is found from the file's own folder).
+set(TOOTHPREP_PC_DIR ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+file(RELATIVE_PATH TOOTHPREP_PC_TO_PREFIX /prefix/${TOOTHPREP_PC_DIR} /prefix)
+configure_file(cmake/toothprep.pc.in ${PROJECT_BINARY_DIR}/toothprep.pc @ONLY)
+configure_file(cmake/toothprep-safety.pc.in ${PROJECT_BINARY_DIR}/toothprep-safety.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/toothprep.pc ${PROJECT_BINARY_DIR}/toothprep-safety.pc DESTINATION ${TOOTHPREP_PC_DIR})

@@ -18,16 +18,23 @@ else()
   set(TOOTHPREP_HAVE_THREE 0)
 endif()
 
+# The bur catalogue (data/burs.json), compiled in so --bur works wherever the binary is.
+set(BURS_CPP ${CMAKE_CURRENT_BINARY_DIR}/bur_catalogue_json.cpp)
+add_custom_command(OUTPUT ${BURS_CPP}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/embed_asset.py ${TOOTHPREP_BUR_CATALOGUE} ${BURS_CPP} toothprep_bur_catalogue_json
+  DEPENDS ${TOOTHPREP_BUR_CATALOGUE} ${CMAKE_CURRENT_SOURCE_DIR}/embed_asset.py
+  COMMENT "Compiling the bur catalogue into the CLI")
+
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(toothprep ${sources} ${THREE_CPP})
+add_executable(toothprep ${sources} ${THREE_CPP} ${BURS_CPP})
 target_link_libraries(toothprep PRIVATE toothprep::core toothprep::safety CLI11::CLI11 toothprep_warnings)
-target_compile_definitions(toothprep PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}"
-  TOOTHPREP_SAMPLE_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_definitions(toothprep PRIVATE TOOTHPREP_SAMPLE_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 set_source_files_properties(${THREE_CPP} PROPERTIES COMPILE_OPTIONS "-w")
 install(TARGETS toothprep)
 
 if(TOOTHPREP_BUILD_TESTS)
   add_test(NAME cli_end_to_end
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:toothprep> ${PROJECT_SOURCE_DIR}/tests/data ${CMAKE_CURRENT_BINARY_DIR}/cli_test)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:toothprep> ${PROJECT_SOURCE_DIR}/tests/data ${CMAKE_CURRENT_BINARY_DIR}/cli_test
+      ${PROJECT_SOURCE_DIR}/docs/cli.md)
   set_tests_properties(cli_end_to_end PROPERTIES LABELS cli TIMEOUT 900)
 endif()

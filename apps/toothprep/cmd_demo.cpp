@@ -47,10 +47,13 @@ Action add_demo(CLI::App& app, Context& ctx) {
     job.outward = c.outward_S;
     job.bur = parse_cutter_spec("flat:d=1.0,l=4.0");
     job.out = dir / "plan";
+    job.threads = ctx.threads;
+    job.bur_label = "the paper's SF-10: " + describe_cutter(job.bur);
     job.force = true;
     job.allow_unsafe = true;
     SimulateOptions so;
     so.resolution_mm = *res;
+    so.threads = ctx.threads;
     say(ctx, "== plan\n");
     const auto plan = run_plan(ctx, job);
     say(ctx, "== simulate\n");
@@ -84,6 +87,11 @@ Action add_demo(CLI::App& app, Context& ctx) {
       rj.outward = design.outward;
       rj.bur = job.bur;
       rj.out = dir / "real36" / "plan";
+      rj.threads = ctx.threads;
+      rj.bur_label = job.bur_label;
+      rj.fdi = 36;
+      rj.tool_axis = design.axis;
+      for (const auto& w : design.warnings) rj.input_warnings.push_back("design: " + w);
       rj.force = true;
       rj.allow_unsafe = true;
       say(ctx, "== real molar: plan\n");

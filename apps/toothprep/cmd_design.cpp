@@ -56,6 +56,7 @@ DesignOutcome run_design(const Context& ctx, const DesignJob& job) {
   const auto& r = d.report;
   for (const auto& w : r.warnings) res.warnings.push_back(w);
   res.summary = {
+      {"format_version", kJsonFormatVersion},
       {"unprepared", job.unprepared_name},
       {"out", job.out.string()},
       {"units", "mm"},

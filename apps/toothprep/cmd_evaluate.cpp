@@ -69,7 +69,8 @@ Action add_evaluate(CLI::App& app, Context& ctx) {
     }
     say(ctx, "deviation of %s against %s (%s)\nin situ by %s\n%s", a->prepared.c_str(), a->design.c_str(), rep.convention.c_str(),
         in_situ_by.c_str(), format_deviation_table(t).c_str());
-    emit_json(ctx, {{"design", a->design},
+    emit_json(ctx, {{"format_version", kJsonFormatVersion},
+                    {"design", a->design},
                     {"prepared", a->prepared},
                     {"convention", rep.convention},
                     {"in_situ_by", in_situ_by},

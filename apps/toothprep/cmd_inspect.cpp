@@ -28,7 +28,8 @@ nlohmann::json inspect_design(const Context& ctx, const TriMesh<double>& prep, c
   const auto ax = tool_axis(prep, g);
   progress.update(1);
   const auto fl = finishing_line(prep, topo, ax.axis);
-  nlohmann::json j = {{"prep", prep_name},
+  nlohmann::json j = {{"format_version", kJsonFormatVersion},
+                      {"prep", prep_name},
                       {"faces", prep.F.rows()},
                       {"vertices", prep.V.rows()},
                       {"validation", rep.summary()},
@@ -93,8 +94,8 @@ Action add_inspect(CLI::App& app, Context& ctx) {
   auto a = std::make_shared<InspectArgs>();
   app.add_option("--prep", a->prep, "the designed prepared tooth (STL, PLY or OBJ; mm)")->required();
   app.add_option("--scan", a->scan, "the intraoral scan with the neighbouring teeth (suggests the outward direction)");
-  app.add_option("--tooth", a->tooth, "molar, premolar, canine or incisor")->capture_default_str()
-      ->check(CLI::IsMember({"molar", "premolar", "canine", "incisor"}));
+  app.add_option("--tooth", a->tooth, "molar, premolar, canine, incisor or an FDI number (11-48, e.g. 36)")->capture_default_str()
+      ->check(tooth_validator());
   app.add_option("--outward", a->outward, "out-of-the-mouth direction x,y,z in the mesh frame");
   return [&ctx, a] {
     const TriMesh<double> prep = read_checked_mesh(a->prep, "prepared tooth");
@@ -102,7 +103,7 @@ Action add_inspect(CLI::App& app, Context& ctx) {
     if (!a->scan.empty()) scan = read_checked_mesh(a->scan, "scan");
     std::optional<Vec3<double>> outward;
     if (!a->outward.empty()) outward = parse_vec3(a->outward, "--outward");
-    emit_json(ctx, inspect_design(ctx, prep, a->prep, scan ? &*scan : nullptr, parse_tooth_kind(a->tooth), outward));
+    emit_json(ctx, inspect_design(ctx, prep, a->prep, scan ? &*scan : nullptr, parse_tooth_arg(a->tooth).kind, outward));
     return static_cast<int>(Exit::ok);
   };
 }

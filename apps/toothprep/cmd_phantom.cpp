@@ -20,6 +20,7 @@ nlohmann::json write_phantom_case(const phantom::PhantomCase& c, const std::file
     write_mesh(dir / ("neighbour_" + std::to_string(i) + ".stl"), c.neighbours[i]);
   if (c.cheek) write_mesh(dir / "cheek.stl", *c.cheek);
   nlohmann::json truth = {
+      {"format_version", kJsonFormatVersion},
       {"kind", std::string(to_string(c.options.kind))},
       {"seed", c.options.seed},
       {"units", "mm"},
@@ -35,7 +36,8 @@ nlohmann::json write_phantom_case(const phantom::PhantomCase& c, const std::file
   };
   std::ofstream(dir / "truth.json") << truth.dump(2) << "\n";
   if (!std::ofstream(dir / "truth.json", std::ios::app)) throw IoError((dir / "truth.json").string() + ": cannot write");
-  return {{"out", dir.string()},
+  return {{"format_version", kJsonFormatVersion},
+          {"out", dir.string()},
           {"kind", std::string(to_string(c.options.kind))},
           {"prepared_faces", c.prepared.F.rows()},
           {"unprepared_faces", c.unprepared.F.rows()},
@@ -48,8 +50,8 @@ Action add_phantom(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<phantom::PhantomOptions>();
   auto kind = std::make_shared<std::string>("molar");
   auto out = std::make_shared<std::string>();
-  app.add_option("--kind", *kind, "molar, premolar, canine or incisor")->capture_default_str()
-      ->check(CLI::IsMember({"molar", "premolar", "canine", "incisor"}));
+  app.add_option("--kind,--tooth", *kind, "molar, premolar, canine, incisor or an FDI number (11-48, e.g. 36)")->capture_default_str()
+      ->check(tooth_validator());
   app.add_option("--seed", opt->seed, "seed of the micro-geometry")->capture_default_str();
   app.add_option("--out", *out, "output directory")->required();
   app.add_option("--tilt", opt->tilt_deg, "tilt of the insertion axis against the neighbours, degrees")->capture_default_str();
@@ -59,7 +61,7 @@ Action add_phantom(CLI::App& app, Context& ctx) {
   app.add_option("--resolution", opt->resolution_mm, "target edge length, mm")->capture_default_str();
   app.add_flag("--cheek", opt->cheek, "add a cheek (buccal mucosa) surface");
   return [&ctx, opt, kind, out] {
-    opt->kind = parse_tooth_kind(*kind);
+    opt->kind = parse_tooth_arg(*kind, "--kind").kind;
     const auto c = phantom::make_phantom(*opt);
     const auto j = write_phantom_case(c, *out);
     say(ctx, "phantom %s (seed %llu) written to %s: prepared.stl (%lld faces), unprepared.stl, scan.stl, truth.json\n",

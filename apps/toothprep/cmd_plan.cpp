@@ -8,20 +8,26 @@ namespace toothprep::cli {
 
 Action add_plan(CLI::App& app, Context& ctx) {
   struct Args {
-    std::string prep, scan, original, neighbours, tooth, outward, bur = "flat:d=1.0,l=4.0", registration, handpiece, out;
+    std::string design, prep, scan, original, neighbours, tooth, outward, bur = "flat:d=1.0,l=4.0", registration, handpiece, out;
     PlanJob defaults;
     bool allow_unsafe = false, force = false;
   };
   auto a = std::make_shared<Args>();
-  app.add_option("--prep", a->prep, "the designed prepared tooth (STL, PLY or OBJ; mm)")->required();
+  app.add_option("--design", a->design,
+                 "a folder written by `toothprep design`: its prepared.stl, scan.stl, unprepared.stl, neighbours.stl, the insertion "
+                 "axis (the bur axis), the suggested outward direction and the tooth (each overridden by its own option)");
+  app.add_option("--prep", a->prep, "the designed prepared tooth (STL, PLY or OBJ; mm); required without --design");
   app.add_option("--scan", a->scan, "the intraoral scan with the neighbouring teeth");
   app.add_option("--original", a->original, "the unprepared tooth (the stock; sets the pre-finishing height)");
   app.add_option("--neighbours", a->neighbours, "the neighbouring crowns as closed meshes (obstacles of the safety gate; checked again by `simulate`)");
-  app.add_option("--tooth", a->tooth, "molar, premolar, canine or incisor")->required()
-      ->check(CLI::IsMember({"molar", "premolar", "canine", "incisor"}));
+  app.add_option("--tooth", a->tooth, "molar, premolar, canine, incisor or an FDI number (11-48, e.g. 36); required without --design")
+      ->check(tooth_validator());
   app.add_option("--outward", a->outward, "out-of-the-mouth direction x,y,z in the mesh frame (default: suggested from --scan)");
-  app.add_option("--bur", a->bur, "bur: flat:d=1.0,l=4.0 | ball:d=.. | bull:d=..,rc=.. | taper_flat:d=..,angle=.. | taper_round:d=..,angle=..")
-      ->capture_default_str();
+  app.add_option("--bur", a->bur,
+                 "bur: a catalogue code (856-016, 6856.314.016, round-end-taper-016, SF-10; `toothprep burs` lists them) or a description "
+                 "flat:d=1.0,l=4.0 | ball:d=.. | bull:d=..,rc=.. | taper_flat:d=..,angle=.. | taper_round:d=..,angle=..")
+      ->capture_default_str()
+      ->check(bur_validator());
   app.add_option("--registration", a->registration, "X_BS: robot base <- scan, a 4x4 matrix file (mm)");
   app.add_option("--handpiece", a->handpiece, "handpiece geometry JSON (default: data/handpiece/default.json)");
   app.add_option("--out", a->out, "output directory (must be empty or new; see --force)")->required();
@@ -41,18 +47,76 @@ Action add_plan(CLI::App& app, Context& ctx) {
     PlanJob job = a->defaults;
     job.allow_unsafe = a->allow_unsafe;
     job.force = a->force;
-    job.prep = read_checked_mesh(a->prep, "prepared tooth");
-    job.prep_name = a->prep;
-    if (!a->scan.empty()) job.scan = read_checked_mesh(a->scan, "scan");
-    if (!a->original.empty()) job.original = read_checked_mesh(a->original, "original tooth");
-    if (!a->neighbours.empty()) job.neighbours = read_checked_mesh(a->neighbours, "neighbouring teeth");
-    job.tooth = parse_tooth_kind(a->tooth);
-    if (!a->outward.empty()) job.outward = parse_vec3(a->outward, "--outward");
+    job.threads = ctx.threads;
+    job.safety.threads = ctx.threads;
+    namespace fs = std::filesystem;
+    std::string prep = a->prep, scan = a->scan, original = a->original, neighbours = a->neighbours, tooth = a->tooth;
+    if (!a->design.empty()) {
+      // A design folder: its files and what design.json says, unless an option says otherwise.
+      const fs::path d = a->design;
+      if (!fs::is_directory(d)) throw IoError("--design " + d.string() + ": no such folder (a folder written by `toothprep design`)");
+      const auto j = read_versioned_json(d / "design.json", "--design: the design summary");
+      const auto pick = [&](std::string& v, const char* file) {
+        if (v.empty() && fs::exists(d / file)) v = (d / file).string();
+      };
+      pick(prep, "prepared.stl");
+      pick(scan, "scan.stl");
+      pick(original, "unprepared.stl");
+      pick(neighbours, "neighbours.stl");
+      if (prep.empty()) throw IoError((d / "prepared.stl").string() + ": no such file (--design needs the designed prepared tooth)");
+      if (tooth.empty()) {
+        if (j.contains("fdi") && j["fdi"].is_number_integer()) tooth = std::to_string(j["fdi"].get<int>());
+        else if (j.contains("tooth") && j["tooth"].is_string()) tooth = j["tooth"].get<std::string>();
+      }
+      if (j.contains("insertion_axis") && j["insertion_axis"].is_array() && j["insertion_axis"].size() == 3) {
+        Vec3<double> ax;
+        for (int k = 0; k < 3; ++k) ax(k) = j["insertion_axis"][static_cast<std::size_t>(k)].get<double>();
+        if (ax.norm() > 0 && ax.allFinite()) job.tool_axis = ax.normalized();
+      }
+      if (a->outward.empty() && j.contains("outward") && j["outward"].is_object() && j["outward"].contains("direction")) {
+        const auto& o = j["outward"];
+        Vec3<double> v;
+        for (int k = 0; k < 3; ++k) v(k) = o["direction"][static_cast<std::size_t>(k)].get<double>();
+        job.outward = v;
+        job.outward_from = "design.json";
+        if (o.contains("source") && o["source"].is_string()) job.outward_from += " (" + o["source"].get<std::string>() + ")";
+        if (o.contains("confidence") && o["confidence"].is_number()) {
+          const double c = o["confidence"].get<double>();
+          job.outward_from += ", confidence " + std::to_string(c).substr(0, 4);
+          if (c < 0.3)
+            job.input_warnings.push_back("the design's outward direction has a low confidence (" + std::to_string(c).substr(0, 4) +
+                                         "): check it, or give --outward");
+        }
+      }
+      if (j.contains("warnings") && j["warnings"].is_array())
+        for (const auto& w : j["warnings"])
+          if (w.is_string()) job.input_warnings.push_back("design: " + w.get<std::string>());
+      job.design_dir = d.string();
+    }
+    if (prep.empty()) throw InputError("give --prep P.stl (the designed prepared tooth) or --design DIR");
+    if (tooth.empty()) throw InputError("give --tooth (" + std::string(tooth_choices()) + ")");
+    job.prep = read_checked_mesh(prep, "prepared tooth");
+    job.prep_name = prep;
+    if (!scan.empty()) job.scan = read_checked_mesh(scan, "scan");
+    if (!original.empty()) job.original = read_checked_mesh(original, "original tooth");
+    if (!neighbours.empty()) job.neighbours = read_checked_mesh(neighbours, "neighbouring teeth");
+    const ToothArg t = parse_tooth_arg(tooth);
+    job.tooth = t.kind;
+    job.fdi = t.fdi;
+    if (!a->outward.empty()) {
+      job.outward = parse_vec3(a->outward, "--outward");
+      job.outward_from = "--outward";
+    }
     if (!job.outward && !job.scan) throw InputError("give --outward X,Y,Z (out of the mouth) or --scan to suggest it");
-    job.bur = parse_cutter_spec(a->bur);
+    const Bur bur = resolve_bur(bur_catalogue(), a->bur);
+    job.bur = bur.spec;
+    job.bur_label = bur.label;
     if (!a->registration.empty()) job.registration_path = a->registration;
     if (!a->handpiece.empty()) job.handpiece_path = a->handpiece;
     job.out = a->out;
+    detail(ctx, "inputs: prepared %s, scan %s, original %s, neighbours %s; tooth %s; bur %s; %d threads\n", prep.c_str(),
+           scan.empty() ? "-" : scan.c_str(), original.empty() ? "-" : original.c_str(), neighbours.empty() ? "-" : neighbours.c_str(),
+           tooth_name(t).c_str(), bur.label.c_str(), ctx.threads);
     const auto res = run_plan(ctx, job);
     emit_json(ctx, res.summary);
     return static_cast<int>(res.safe ? Exit::ok : Exit::plan_unsafe);

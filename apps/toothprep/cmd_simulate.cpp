@@ -15,6 +15,7 @@ Action add_simulate(CLI::App& app, Context& ctx) {
                  "unsafe when the prepared tooth lies deeper than this inside the design (in situ, away from protection points), mm")
       ->capture_default_str();
   return [&ctx, dir, opt] {
+    opt->threads = ctx.threads;
     const auto out = simulate_plan_dir(ctx, *dir, *opt);
     emit_json(ctx, out.summary);
     return static_cast<int>(out.safe ? Exit::ok : Exit::plan_unsafe);

@@ -16,6 +16,7 @@
 #include "toothprep/pose.hpp"
 #include "toothprep/robot/urscript.hpp"
 #include "toothprep/safety.hpp"
+#include "toothprep/version.hpp"
 
 namespace toothprep::cli {
 
@@ -25,7 +26,8 @@ using safety::nominal_X_BS;
 
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
-                  const std::vector<double>& clearance_mm, const nlohmann::json& summary, const DeviationTable* deviation) {
+                  const std::vector<double>& clearance_mm, const nlohmann::json& summary, const DeviationTable* deviation,
+                  const std::vector<double>* design_deviation_mm) {
   ReportInput in;
   in.title = title;
   in.design_S = &design;
@@ -35,6 +37,7 @@ void write_report(const std::filesystem::path& dir, const std::string& title, co
   in.clearance_mm = clearance_mm;
   in.summary = summary;
   if (deviation) in.deviation = *deviation;
+  if (design_deviation_mm) in.design_deviation_mm = *design_deviation_mm;
   const auto hp = pose::default_handpiece();
   in.handpiece_head_diameter_mm = hp.head.diameter_mm;
   in.handpiece_head_height_mm = hp.head.height_mm;
@@ -56,8 +59,10 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   ai.outward_S = job.outward;
   ai.scan_S = job.scan ? &*job.scan : nullptr;
   ai.unprepared_S = job.original ? &*job.original : nullptr;
+  ai.tool_axis_S = job.tool_axis;
   PlanOptions<double> po;
   po.cutter = job.bur;
+  po.threads = job.threads;
   Progress progress("planning");
   progress.update(0);
   res.plan = plan_preparation(job.prep, ai, po);
@@ -100,7 +105,9 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   // The gate.
   Progress cp("safety checks");
   cp.update(0);
-  res.safety = safety::plan_safety(job.prep, tp, obstacles, hp, &reach, job.safety);
+  safety::PlanSafetyOptions gate = job.safety;
+  gate.threads = job.threads;
+  res.safety = safety::plan_safety(job.prep, tp, obstacles, hp, &reach, gate);
   cp.update(1);
   res.safe = res.safety.safe();
   res.clearance_mm = res.safety.clearance_mm;
@@ -114,6 +121,17 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   if (job.scan) write_mesh(dir / "scan.stl", *job.scan);
   if (job.original) write_mesh(dir / "original.stl", *job.original);
   if (job.neighbours) write_mesh(dir / "neighbours.stl", *job.neighbours);
+  // Per point: the gate's clearance (kept for the report's clearance plot after `simulate`).
+  if (!res.clearance_mm.empty()) {
+    std::ofstream f(dir / "clearance.csv");
+    f << "index,clearance_mm\n";
+    char line[64];
+    for (std::size_t i = 0; i < res.clearance_mm.size(); ++i) {
+      std::snprintf(line, sizeof line, "%zu,%.6g\n", i, res.clearance_mm[i]);
+      f << line;
+    }
+    if (!f) throw IoError((dir / "clearance.csv").string() + ": cannot write");
+  }
   {
     std::ofstream f(dir / "registration.txt");
     f << "# X_BS: robot base <- scan, 4x4, translation in mm" << (nominal ? " (NOMINAL set-up, not a measured registration)" : "") << "\n";
@@ -133,6 +151,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
     if (st.points > 0) stages[std::string(to_string(st.segment))] = {{"points", st.points}, {"length_mm", st.length_mm}, {"time_s", st.time_s}};
   const auto& dg = plan.diagnostics;
   nlohmann::json files = nlohmann::json::array({"plan.json", "report.html", "registration.txt", "design.stl"});
+  if (!res.clearance_mm.empty()) files.push_back("clearance.csv");
   if (write_toolpath) files.insert(files.begin(), {"toolpath.json", "toolpath.csv"});
   if (res.safe) files.insert(files.begin(), "program.script");
   for (const auto& [f, has] : {std::pair{"scan.stl", bool(job.scan)}, {"original.stl", bool(job.original)}, {"neighbours.stl", bool(job.neighbours)}})
@@ -144,11 +163,25 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                      {"target_faces_removed", obstacles->num_removed},
                      {"target_faces_kept_below_finishing_line", obstacles->num_kept_below_margin},
                      {"margin_band_mm", job.margin_band_mm}};
-  res.summary = {{"design", job.prep_name},
+  const std::string bur_label = job.bur_label.empty() ? describe_cutter(job.bur) : job.bur_label;
+  nlohmann::json bur_json = {{"label", bur_label},
+                             {"kind", std::string(to_string(job.bur.kind))},
+                             {"diameter_mm", 2 * job.bur.radius_mm},
+                             {"flute_length_mm", job.bur.flute_length_mm},
+                             {"corner_radius_mm", job.bur.corner_radius_mm},
+                             {"half_angle_deg", job.bur.half_angle_rad * 180 / 3.14159265358979323846}};
+  const bool outward_given = res.plan.analysis.tooth_frame.outward_source == OutwardSource::given;
+  res.summary = {{"format_version", kJsonFormatVersion},
+                 {"toothprep_version", std::string(toothprep::version_string)},
+                 {"design", job.prep_name},
+                 {"design_folder", job.design_dir.empty() ? nlohmann::json(nullptr) : nlohmann::json(job.design_dir)},
                  {"tooth", std::string(to_string(job.tooth))},
-                 {"bur", std::string(to_string(job.bur.kind)) + " d=" + std::to_string(2 * job.bur.radius_mm) + " mm"},
+                 {"fdi", job.fdi ? nlohmann::json(*job.fdi) : nlohmann::json(nullptr)},
+                 {"bur", bur_json},
                  {"tool_axis", to_json(res.plan.analysis.tool_axis.axis)},
-                 {"outward_source", res.plan.analysis.tooth_frame.outward_source == OutwardSource::given ? "given" : "suggested"},
+                 {"tool_axis_source", job.tool_axis ? "the design's insertion axis" : "optimised"},
+                 {"outward", to_json(res.plan.analysis.tooth_frame.X_ST.linear().col(1).eval())},
+                 {"outward_source", outward_given ? (job.outward_from.empty() ? std::string("given") : job.outward_from) : std::string("suggested from the scan")},
                  {"points", tp.points.size()},
                  {"length_mm", s.length_mm},
                  {"time_s", s.time_s},
@@ -157,6 +190,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"protection_points", tp.protection_points.size()},
                  {"max_penetration_mm", dg.max_penetration_mm},
                  {"warnings", dg.warnings},
+                 {"input_warnings", job.input_warnings},
                  {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
                  {"reachable", reach.ok()},
                  {"unreachable_poses", reach.num_unreachable},
@@ -186,8 +220,10 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                res.summary, nullptr);
   out.commit();
 
-  say(ctx, "plan for %s (%s), bur %s\n", job.prep_name.c_str(), std::string(to_string(job.tooth)).c_str(),
-      res.summary["bur"].get<std::string>().c_str());
+  say(ctx, "plan for %s (%s), bur %s\n", job.prep_name.c_str(),
+      (job.fdi ? std::to_string(*job.fdi) + ", " + std::string(to_string(job.tooth)) : std::string(to_string(job.tooth))).c_str(), bur_label.c_str());
+  for (const auto& w : job.input_warnings) say(ctx, "  warning: %s\n", w.c_str());
+  for (const auto& w : dg.warnings) say(ctx, "  warning: %s\n", w.c_str());
   say(ctx, "  %-14s %8s %12s %10s\n", "stage", "points", "length (mm)", "time (s)");
   for (const auto& st : s.stages)
     if (st.points > 0)
@@ -204,7 +240,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   for (const auto& f : files) listed += (listed.empty() ? "" : ",") + f.get<std::string>();
   say(ctx, "  wrote %s/{%s}\n", out.target().string().c_str(), listed.c_str());
   if (!res.safe)
-    say(ctx, "  program.script was NOT written: the plan fails the safety gate%s\n",
+    say_always(ctx, "  program.script was NOT written: the plan fails the safety gate%s\n",
         write_toolpath ? " (toolpath files written for study: --allow-unsafe)" : " (give --allow-unsafe to keep the toolpath files for study)");
   return res;
 }

@@ -22,8 +22,15 @@ struct PlanJob {
   std::optional<TriMesh<double>> neighbours;  ///< closed neighbouring crowns (for the simulation's intersection check)
   std::vector<int> scan_target_faces;      ///< faces of the scan that are the target tooth (phantoms know them)
   ToothKind tooth = ToothKind::molar;
+  std::optional<int> fdi;                  ///< the FDI number, when the tooth was given as one
   std::optional<Vec3<double>> outward;
+  std::string outward_from;                ///< where `outward` came from (for the summary), e.g. "--outward"
+  std::optional<Vec3<double>> tool_axis;   ///< the bur axis (a design's insertion axis); unset: optimised
   CutterSpec bur;
+  std::string bur_label;                   ///< the bur as the user named it (catalogue code and shape)
+  std::string design_dir;                  ///< the --design folder, if any
+  std::vector<std::string> input_warnings; ///< warnings carried from the inputs (the design's), shown with the plan's
+  int threads = 2;                         ///< worker threads (resolved: >= 1)
   std::optional<std::string> registration_path, handpiece_path;
   std::filesystem::path out;
   safety::PlanSafetyOptions safety;        ///< the gate's thresholds
@@ -41,8 +48,8 @@ struct PlanOutcome {
   std::vector<double> clearance_mm;
 };
 
-/// Runs the job and writes DIR/{plan.json, report.html, registration.txt, design.stl, scan.stl,
-/// original.stl, neighbours.stl} and, when every safety check passes, toolpath.json, toolpath.csv and
+/// Runs the job and writes DIR/{plan.json, report.html, registration.txt, clearance.csv, design.stl,
+/// scan.stl, original.stl, neighbours.stl} and, when every safety check passes, toolpath.json, toolpath.csv and
 /// program.script (toolpath files also with allow_unsafe; never the program of a blocked plan). The
 /// files are written into a temporary folder moved into place at the end. Throws Infeasible for a
 /// plan that cannot be made; returns safe = false for a plan the gate blocks.
@@ -51,6 +58,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job);
 /// Writes report.html for a plan directory (re-used by simulate to add the deviation table).
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
-                  const std::vector<double>& clearance_mm, const nlohmann::json& summary, const struct DeviationTable* deviation);
+                  const std::vector<double>& clearance_mm, const nlohmann::json& summary, const struct DeviationTable* deviation,
+                  const std::vector<double>* design_deviation_mm = nullptr);
 
 }  // namespace toothprep::cli

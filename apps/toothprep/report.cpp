@@ -2,6 +2,8 @@
 
 #include "report.hpp"
 
+#include "toothprep/version.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,6 +12,8 @@
 #include <cstring>
 #include <sstream>
 #include <string_view>
+
+#include "toothprep/simulation/deviation_map.hpp"
 
 std::string_view toothprep_three_js();
 
@@ -164,7 +168,7 @@ std::string render_verdict(const nlohmann::json& v, const std::string& id, const
   for (const auto& c : v["checks"]) {
     const bool ok = c.value("passed", false);
     const std::string unit = c.value("unit", std::string());
-    const int prec = unit == "points" || unit == "poses" ? 0 : 4;
+    const int prec = unit == "points" || unit == "poses" ? 0 : unit == "mm3" ? 2 : 3;
     const auto num = [&](const nlohmann::json& x) { return x.is_number() ? fmt(x.get<double>(), prec) : std::string("-"); };
     h << "<tr class='" << (ok ? "pass" : "fail") << "'><td>" << esc(c.value("id", std::string())) << "</td><td>" << esc(c.value("status", std::string()))
       << "</td><td>" << num(c["value"]) << " " << esc(unit) << "</td><td>" << esc(c.value("limit", std::string())) << " "
@@ -172,6 +176,121 @@ std::string render_verdict(const nlohmann::json& v, const std::string& id, const
       << "</td></tr>";
   }
   h << "</table>\n";
+  return h.str();
+}
+
+
+/// A number with its unit, rounded for reading ("1.2 mm", "47.7 min"); "-" for null.
+std::string num_unit(const nlohmann::json& v, int prec, const char* unit) {
+  if (!v.is_number()) return "-";
+  return fmt(v.get<double>(), prec) + (unit[0] ? std::string(" ") + unit : std::string());
+}
+
+std::string duration(double s) {
+  char b[64];
+  if (s >= 60) std::snprintf(b, sizeof b, "%.1f min (%d min %02d s)", s / 60, static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else std::snprintf(b, sizeof b, "%.1f s", s);
+  return b;
+}
+
+std::string vec_text(const nlohmann::json& v) {
+  if (!v.is_array() || v.size() != 3) return "-";
+  return "(" + fmt(v[0].get<double>(), 3) + ", " + fmt(v[1].get<double>(), 3) + ", " + fmt(v[2].get<double>(), 3) + ")";
+}
+
+std::string str_of(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+}
+
+/// The facts of the plan a clinician reads, rounded and with units (never raw JSON).
+std::string render_facts(const nlohmann::json& s) {
+  if (!s.is_object()) return {};
+  std::ostringstream h;
+  auto row = [&](const std::string& k, const std::string& v) {
+    if (!v.empty() && v != "-") h << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>";
+  };
+  h << "<table id='facts' class='facts'>";
+  std::string tooth = str_of(s, "tooth");
+  if (s.contains("fdi") && s["fdi"].is_number_integer()) tooth = std::to_string(s["fdi"].get<int>()) + " (" + tooth + ")";
+  row("Tooth", tooth);
+  if (s.contains("bur")) row("Bur", s["bur"].is_object() ? str_of(s["bur"], "label") : s["bur"].is_string() ? s["bur"].get<std::string>() : "");
+  row("Design", str_of(s, "design"));
+  if (s.contains("outward")) row("Out of the mouth", vec_text(s["outward"]) + " — " + str_of(s, "outward_source"));
+  if (s.contains("tool_axis")) row("Bur axis", vec_text(s["tool_axis"]) + (s.contains("tool_axis_source") ? " — " + str_of(s, "tool_axis_source") : ""));
+  if (s.contains("points")) row("Path", num_unit(s["points"], 0, "points") + ", " + num_unit(s["length_mm"], 1, "mm"));
+  if (s.contains("time_s") && s["time_s"].is_number()) row("Preparation time", duration(s["time_s"].get<double>()));
+  if (s.contains("protection_points"))
+    row("Protection points", num_unit(s["protection_points"], 0, "") + " (the bur kept inside the finishing line; deepest " +
+                                 num_unit(s["max_penetration_mm"], 3, "mm") + " into the design)");
+  if (s.contains("reachable") && s["reachable"].is_boolean())
+    row("UR3e", s["reachable"].get<bool>() ? "every pose reachable within the joint limits and speeds"
+                                           : "NOT reachable everywhere (" + num_unit(s["unreachable_poses"], 0, "poses without a solution") + ")");
+  row("Registration", str_of(s, "registration"));
+  if (s.contains("obstacles") && s["obstacles"].is_object()) {
+    const auto& o = s["obstacles"];
+    row("Obstacles", num_unit(o["faces"], 0, "faces") + " (target tooth told apart by " + str_of(o, "target_identified_by") + ")");
+  }
+  if (s.contains("program_written") && s["program_written"].is_boolean())
+    row("Robot program", s["program_written"].get<bool>() ? "program.script written" : "none: the plan did not pass the safety gate");
+  if (s.contains("removed_mm3")) row("Removed (simulated)", num_unit(s["removed_mm3"], 1, "mm³"));
+  if (s.contains("simulation_resolution_mm")) row("Simulation grid", num_unit(s["simulation_resolution_mm"], 3, "mm"));
+  h << "</table>\n";
+  return h.str();
+}
+
+/// Per stage: points, length, time and feed (from the toolpath).
+std::string render_stages(const Toolpath<double>& P) {
+  struct Acc {
+    std::size_t n = 0;
+    double len = 0, t = 0, fmin = 1e300, fmax = 0;
+  };
+  std::array<Acc, 7> acc{};
+  for (std::size_t i = 0; i < P.points.size(); ++i) {
+    auto& a = acc[static_cast<std::size_t>(P.points[i].segment)];
+    ++a.n;
+    if (i > 0) {
+      a.len += (P.p_S(i) - P.p_S(i - 1)).norm();
+      a.t += P.points[i].time_s - P.points[i - 1].time_s;
+    }
+    a.fmin = std::min(a.fmin, P.points[i].feed_mm_s);
+    a.fmax = std::max(a.fmax, P.points[i].feed_mm_s);
+  }
+  std::ostringstream h;
+  h << "<table id='stages'><tr><th>stage</th><th>points</th><th>length</th><th>time</th><th>feed</th></tr>";
+  Acc tot;
+  for (Segment sg : {Segment::entry, Segment::prefinishing, Segment::axial, Segment::transition, Segment::occlusal, Segment::link, Segment::exit}) {
+    const auto& a = acc[static_cast<std::size_t>(sg)];
+    if (a.n == 0) continue;
+    tot.n += a.n, tot.len += a.len, tot.t += a.t;
+    const std::string feed = std::abs(a.fmax - a.fmin) < 1e-9 ? fmt(a.fmax, 1) + " mm/s" : fmt(a.fmin, 1) + "–" + fmt(a.fmax, 1) + " mm/s";
+    h << "<tr><td><span class='swatch' style='background:" << stage_colour(sg) << "'></span>" << to_string(sg) << "</td><td>" << a.n
+      << "</td><td>" << fmt(a.len, 1) << " mm</td><td>" << duration(a.t) << "</td><td>" << feed << "</td></tr>";
+  }
+  h << "<tr class='total'><td>total</td><td>" << tot.n << "</td><td>" << fmt(tot.len, 1) << " mm</td><td>" << duration(tot.t)
+    << "</td><td></td></tr></table>\n";
+  return h.str();
+}
+
+/// Every warning of the design, the plan and the simulation.
+std::string render_warnings(const nlohmann::json& s) {
+  std::vector<std::pair<std::string, std::string>> w;
+  auto take = [&](const char* key, const char* from) {
+    if (s.is_object() && s.contains(key) && s[key].is_array())
+      for (const auto& x : s[key])
+        if (x.is_string()) w.emplace_back(from, x.get<std::string>());
+  };
+  take("input_warnings", "inputs");
+  take("warnings", "plan");
+  take("simulation_warnings", "simulation");
+  std::ostringstream h;
+  h << "<h2>Warnings</h2>";
+  if (w.empty()) {
+    h << "<p id='warnings' data-count='0'>None from the design, the plan or the simulation.</p>\n";
+    return h.str();
+  }
+  h << "<ul id='warnings' class='warnings' data-count='" << w.size() << "'>";
+  for (const auto& [from, text] : w) h << "<li><strong>" << esc(from) << ":</strong> " << esc(text) << "</li>";
+  h << "</ul>\n";
   return h.str();
 }
 
@@ -251,68 +370,109 @@ std::string render_report(const ReportInput& in) {
   }
   scene["handpiece"] = {{"head_d", in.handpiece_head_diameter_mm}, {"head_h", in.handpiece_head_height_mm},
                         {"bur_len", in.bur_length_mm}, {"body_len", in.handpiece_body_length_mm}};
+  // The predicted deviation as vertex colours of the prepared tooth (the design), on the map of
+  // simulation/deviation_map.hpp (blue: over-reduction, grey: on target, red: material left).
+  const bool have_map = in.design_S && !in.design_deviation_mm.empty() &&
+                        in.design_deviation_mm.size() == static_cast<std::size_t>(in.design_S->V.rows());
+  if (have_map) {
+    std::vector<float> cols;
+    cols.reserve(in.design_deviation_mm.size() * 3);
+    for (double v : in.design_deviation_mm) {
+      const auto c = simulation::deviation_colour(v, in.deviation_range_mm);
+      for (int k = 0; k < 3; ++k) cols.push_back(static_cast<float>(c[static_cast<std::size_t>(k)]) / 255.f);
+    }
+    scene["design_colours"] = base64(cols.data(), cols.size() * sizeof(float));
+  }
 
+  const nlohmann::json& S = in.summary;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>" << esc(in.title) << "</title>\n<style>"
        "body{font-family:sans-serif;margin:16px;color:#222;max-width:1100px}"
        "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}"
+       "table.facts th{background:#f4f4f4;font-weight:normal;width:190px}"
+       "#stages td:nth-child(n+2){text-align:right}#stages tr.total td{font-weight:bold}"
+       ".swatch,.legend span{display:inline-block;width:12px;height:12px;margin:0 6px 0 0;vertical-align:middle}"
+       ".legend span{margin-left:12px}"
        "#view{width:100%;height:520px;border:1px solid #ccc;background:#f4f4f4;position:relative}"
-       ".legend span{display:inline-block;width:12px;height:12px;margin:0 4px 0 12px;vertical-align:middle}"
        ".plot{display:block;margin:10px 0;border:1px solid #eee}"
        ".banner{padding:10px 14px;margin:10px 0;border-radius:4px;color:#fff;font-size:15px}"
        ".banner.blocked{background:#c62828}.banner.safe{background:#2e7d32}"
        "table.verdict tr.fail td{background:#fde0e0}table.verdict tr.pass td{background:#e6f4e6}"
+       "ul.warnings{background:#fff8e1;border:1px solid #f0c36d;padding:8px 8px 8px 28px}"
+       ".deviation{display:flex;gap:24px;flex-wrap:wrap;align-items:flex-start}"
+       "#colour-bar{width:320px;height:14px;border:1px solid #999;background:linear-gradient(to right,rgb(59,76,192),rgb(221,221,221),rgb(180,4,38))}"
+       "#colour-bar-labels{display:flex;justify-content:space-between;width:322px;font-size:12px}"
+       ".controls{margin:6px 0}"
+       "@media print{body{max-width:none;margin:8mm}.controls,#slider-row,.noprint{display:none}"
+       "#view{height:420px;page-break-inside:avoid}table,.plot,.banner{page-break-inside:avoid}"
+       ".banner,table.verdict td,ul.warnings,#colour-bar{-webkit-print-color-adjust:exact;print-color-adjust:exact}}"
        "</style></head><body>\n";
   h << "<h1>" << esc(in.title) << "</h1>\n";
-  h << "<p>Frames: everything is shown in the scan (input mesh) frame, millimetres. Generated by toothprep "
-#ifdef TOOTHPREP_VERSION
-    << TOOTHPREP_VERSION
-#endif
-    << ".</p>\n";
-  if (in.summary.is_object() && in.summary.contains("safety"))
-    h << render_verdict(in.summary["safety"], "safety-banner", "Safety gate", "no robot program (program.script) was written for this plan.",
+  h << "<p>Everything is in the scan (input mesh) frame, millimetres. Generated by toothprep " << toothprep::version_string << ".</p>\n";
+  if (S.is_object() && S.contains("safety"))
+    h << render_verdict(S["safety"], "safety-banner", "Safety gate", "no robot program (program.script) was written for this plan.",
                         "every safety check passed; program.script was written.");
-  if (in.summary.is_object() && in.summary.contains("simulation_safety"))
-    h << render_verdict(in.summary["simulation_safety"], "simulation-banner", "Simulation",
+  if (S.is_object() && S.contains("simulation_safety"))
+    h << render_verdict(S["simulation_safety"], "simulation-banner", "Simulation",
                         "the simulated preparation cuts what must stay.", "no neighbour is cut and no over-reduction beyond the limit.");
-  h << "<h2>Summary</h2><table>";
-  for (auto it = in.summary.begin(); it != in.summary.end(); ++it)
-    if (it.key() != "safety" && it.key() != "simulation_safety") h << "<tr><th>" << esc(it.key()) << "</th><td>" << esc(it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) << "</td></tr>";
-  h << "</table>\n";
+  h << render_warnings(S);
+  h << "<h2>Plan</h2>" << render_facts(S);
+  if (in.path) h << "<h3>Stages</h3>" << render_stages(*in.path);
   if (in.deviation) {
     const auto& t = *in.deviation;
-    auto rows = [&](const DeviationRows& r) {
-      h << "<tr><td>Minimum signed error</td><td>" << fmt(r.min_in_situ) << "</td><td>" << fmt(r.min_best_fit) << "</td></tr>";
-      h << "<tr><td>Maximum signed error</td><td>" << fmt(r.max_in_situ) << "</td><td>" << fmt(r.max_best_fit) << "</td></tr>";
-      h << "<tr><td>Root mean square error</td><td>" << fmt(r.rmse_in_situ) << "</td><td>" << fmt(r.rmse_best_fit) << "</td></tr>";
-      h << "<tr><td>90% absolute deviation</td><td>" << fmt(r.p90_in_situ) << "</td><td>" << fmt(r.p90_best_fit) << "</td></tr>";
+    auto rows = [&](const DeviationRows& r, bool paper) {
+      const double pi[4] = {-0.511, 0.757, 0.321, 0.561}, pb[4] = {-0.423, 0.245, 0.117, 0.210};
+      const char* names[4] = {"Minimum signed error", "Maximum signed error", "Root mean square error", "90% absolute deviation"};
+      const double a[4] = {r.min_in_situ, r.max_in_situ, r.rmse_in_situ, r.p90_in_situ}, b[4] = {r.min_best_fit, r.max_best_fit, r.rmse_best_fit, r.p90_best_fit};
+      for (int k = 0; k < 4; ++k) {
+        h << "<tr><td>" << names[k] << "</td><td>" << fmt(a[k]) << "</td><td>" << fmt(b[k]) << "</td>";
+        if (paper) h << "<td class='paper'>" << fmt(pi[k]) << "</td><td class='paper'>" << fmt(pb[k]) << "</td>";
+        else h << "<td></td><td></td>";
+        h << "</tr>";
+      }
     };
-    h << "<h2>Predicted deviation (simulated prepared tooth vs design)</h2><table id='deviation'><tr><th>Metric</th><th>In-situ frame (mm)</th><th>Best-fit frame (mm)</th></tr>";
-    if (t.samples > 0) h << "<tr><th colspan='3'>all " << t.samples << " design samples</th></tr>";
-    rows(t);
+    h << "<h2>Predicted deviation (simulated prepared tooth vs design)</h2><div class='deviation'><div>"
+         "<table id='deviation'><tr><th rowspan='2'>Metric (mm)</th><th colspan='2'>this plan, simulated</th><th colspan='2'>the paper's Table I "
+         "(a molar, milled and scanned)</th></tr><tr><th>in situ</th><th>best fit</th><th>in situ</th><th>best fit</th></tr>";
+    if (t.samples > 0) h << "<tr><th colspan='5'>all " << t.samples << " design samples</th></tr>";
+    rows(t, true);
     for (const auto& v : t.variants) {
-      h << "<tr><th colspan='3'>" << esc(v.label) << " (" << v.samples << " samples)</th></tr>";
-      rows(v);
+      h << "<tr><th colspan='5'>" << esc(v.label) << " (" << v.samples << " samples)</th></tr>";
+      rows(v, false);
     }
-    h << "</table>";
-    h << "<p>Sign convention: positive = material left, negative = over-reduction (sign from the design's normal).</p>\n";
+    h << "</table><p>Positive = material left, negative = over-reduction (sign from the design's normal). The paper's values "
+         "include registration, robot and scanning errors; the simulation has none of them.</p></div>";
+    if (have_map) {
+      const double r = in.deviation_range_mm;
+      h << "<div id='deviation-legend'><strong>Deviation on the prepared tooth (3D view)</strong><div id='colour-bar'></div><div id='colour-bar-labels'>";
+      for (int k = 0; k <= 4; ++k) h << "<span>" << (k == 2 ? "0" : fmt(-r + r * k / 2.0, 2)) << "</span>";
+      h << "</div><div style='font-size:12px'>mm; blue: over-reduction, grey: on target, red: material left; beyond ±" << fmt(r, 2)
+        << " mm the end colours</div></div>";
+    }
+    h << "</div>\n";
   }
-  h << "<h2>3D view</h2><div class='legend'>Stages:";
-  for (Segment s : {Segment::entry, Segment::prefinishing, Segment::axial, Segment::transition, Segment::occlusal, Segment::exit, Segment::link})
-    h << "<span style='background:" << stage_colour(s) << "'></span>" << to_string(s);
-  h << "</div><div id='view'></div>\n<p><label>Handpiece at point <input id='slider' type='range' min='0' max='"
+  h << "<h2>3D view</h2><div class='legend'>Path stages:";
+  for (Segment sg : {Segment::entry, Segment::prefinishing, Segment::axial, Segment::transition, Segment::occlusal, Segment::exit, Segment::link})
+    h << "<span style='background:" << stage_colour(sg) << "'></span>" << to_string(sg);
+  h << "</div><div id='view'></div>\n<p id='slider-row' class='controls'><label>Handpiece at point <input id='slider' type='range' min='0' max='"
     << (in.path && !in.path->points.empty() ? in.path->points.size() - 1 : 0)
-    << "' value='0' style='width:60%'> <span id='slider-label'></span></label> &nbsp; "
+    << "' value='0' style='width:60%'> <span id='slider-label'></span></label></p><p class='controls'>"
        "<label><input id='show-scan' type='checkbox' checked> scan</label> "
-       "<label><input id='show-design' type='checkbox' checked> design</label></p>\n";
-  h << "<p>Drag to rotate, wheel to zoom.</p>\n";
+       "<label><input id='show-design' type='checkbox' checked> design</label> "
+       "<label><input id='show-path' type='checkbox' checked> path</label> "
+    << (have_map ? "<label><input id='show-deviation' type='checkbox' checked> deviation colours</label> " : "")
+    << (in.simulated_S ? "<label><input id='show-simulated' type='checkbox'> simulated tooth</label> " : "")
+    << "&nbsp; Drag to rotate, wheel to zoom.</p>\n";
   h << "<h2>Feed profile</h2>" << svg_plot(feed, "time (min)", "feed (mm/s)", "Feed over time, coloured by stage (the paper's Fig. 7)");
   h << "<h2>Clearance profile</h2>"
-    << svg_plot(clearance, "time (min)", "clearance (mm)", "Handpiece-to-scan clearance along the path (red: contact)");
+    << svg_plot(clearance, "time (min)", "clearance (mm)", "Least distance of the bur and handpiece to the obstacles along the path (red: contact)");
   if (in.deviation) h << "<h2>Deviation histogram</h2>" << svg_histogram(*in.deviation);
   h << "\n<script id='scene-data' type='application/json'>" << scene.dump() << "</script>\n";
   // Self-check of the verdict banner for tests and users: which verdict, drawn in which colour.
-  h << "<script>(function(){var b=document.getElementById('safety-banner');if(!b)return;"
+  h << "<script>(function(){var t=document.body.innerText;"
+       "document.body.setAttribute('data-json-visible',/[{\\[]\\s*\"|\"\\s*:|\\[\\s*\\[/.test(t)?'1':'0');"
+       "var m=t.match(/[0-9]\\.[0-9]{6,}/);document.body.setAttribute('data-long-number',m?m[0]:'');"
+       "var b=document.getElementById('safety-banner');if(!b)return;"
        "document.body.setAttribute('data-banner',b.getAttribute('data-verdict'));"
        "document.body.setAttribute('data-banner-colour',getComputedStyle(b).backgroundColor);})();</script>\n";
   const std::string_view three = toothprep_three_js();
@@ -345,13 +505,23 @@ std::string render_report(const ReportInput& in) {
   }
   var design = data.design ? addMesh(data.design, 0xe8d8b0, 1.0) : null;
   var scanMesh = data.scan ? addMesh(data.scan, 0xd0a0a0, 0.35) : null;
-  if (data.simulated) addMesh(data.simulated, 0x88aadd, 0.6);
+  var simMesh = data.simulated ? addMesh(data.simulated, 0x88aadd, 0.6) : null;
+  if (simMesh) simMesh.visible = false;
+  // The predicted deviation on the prepared tooth: per-vertex colours (legend beside Table I).
+  var plainMat = design ? design.material : null, mapMat = null;
+  if (design && data.design_colours) {
+    design.geometry.setAttribute('color', new T.BufferAttribute(b64(data.design_colours, Float32Array), 3));
+    mapMat = new T.MeshPhongMaterial({vertexColors:true, side:T.DoubleSide, shininess:10});
+    design.material = mapMat;
+    document.body.setAttribute('data-deviation-map', 'applied');
+    document.body.setAttribute('data-deviation-vertices', String(design.geometry.getAttribute('color').count));
+  }
   var pts = null, yaws = null, times = null;
   if (data.path && data.path.count > 1) {
     pts = b64(data.path.points, Float32Array); yaws = b64(data.path.yaws, Float32Array); times = b64(data.path.times, Float32Array);
     var g = new T.BufferGeometry(); g.setAttribute('position', new T.BufferAttribute(pts, 3));
     g.setAttribute('color', new T.BufferAttribute(b64(data.path.colours, Float32Array), 3));
-    root.add(new T.Line(g, new T.LineBasicMaterial({vertexColors:true})));
+    var pathLine = new T.Line(g, new T.LineBasicMaterial({vertexColors:true})); root.add(pathLine);
   }
   // The handpiece: bur, head and body; z = bur axis, y = handpiece yaw (toward the flange).
   var hp = new T.Group(), grey = new T.MeshPhongMaterial({color:0x888888, transparent:true, opacity:0.7});
@@ -387,6 +557,11 @@ std::string render_report(const ReportInput& in) {
   slider.addEventListener('input', function(){ placeHandpiece(+slider.value); render(); });
   document.getElementById('show-scan').addEventListener('change', function(e){ if (scanMesh) scanMesh.visible = e.target.checked; render(); });
   document.getElementById('show-design').addEventListener('change', function(e){ if (design) design.visible = e.target.checked; render(); });
+  document.getElementById('show-path').addEventListener('change', function(e){ if (pts) { pathLine.visible = e.target.checked; hp.visible = e.target.checked; } render(); });
+  var dv = document.getElementById('show-deviation');
+  if (dv) dv.addEventListener('change', function(e){ if (design && mapMat) design.material = e.target.checked ? mapMat : plainMat; render(); });
+  var sv = document.getElementById('show-simulated');
+  if (sv) sv.addEventListener('change', function(e){ if (simMesh) simMesh.visible = e.target.checked; render(); });
   placeHandpiece(0); render();
   // Self-check for tests and users: how many distinct colours did the 3D view draw?
   try {

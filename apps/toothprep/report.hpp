@@ -38,9 +38,13 @@ struct ReportInput {
   const TriMesh<double>* scan_S = nullptr;      ///< optional intraoral scan
   const TriMesh<double>* simulated_S = nullptr; ///< optional simulated prepared tooth
   const Toolpath<double>* path = nullptr;
-  std::vector<double> clearance_mm;             ///< optional, per toolpath point: handpiece-to-scan distance
+  std::vector<double> clearance_mm;             ///< optional, per toolpath point: the gate's clearance to the obstacles, mm
   std::optional<DeviationTable> deviation;
-  nlohmann::json summary;                       ///< shown as a key/value table
+  nlohmann::json summary;                       ///< plan.json (+ the simulation's keys): shown as rounded values with units
+  /// Per design vertex: the predicted signed deviation (mm; + material left, - over-reduction), drawn as a
+  /// colour map on the prepared tooth in the 3D view with its legend. Empty: no simulation yet.
+  std::vector<double> design_deviation_mm;
+  double deviation_range_mm = 0.3;              ///< colours saturate at ±range
   double handpiece_head_diameter_mm = 10.0, handpiece_head_height_mm = 12.0, bur_length_mm = 10.0;
   double handpiece_body_length_mm = 60.0;
 };

@@ -45,17 +45,19 @@ inline nlohmann::json to_json(const safety::PlanSafety& s) {
   return {{"safe", s.safe()}, {"checks", checks}};
 }
 
-/// Prints the verdict: one line per check, the blocking ones with their reason.
+/// Prints the verdict: one line per check, the blocking ones with their reason. With -q only the verdict
+/// and the checks that did not pass.
 inline void print_verdict(const Context& ctx, const char* what, const safety::PlanSafety& s) {
-  say(ctx, "  %s: %s\n", what, s.safe() ? "PASSED (every check)" : "BLOCKED");
+  say_always(ctx, "  %s: %s\n", what, s.safe() ? "PASSED (every check)" : "BLOCKED");
   for (const auto& c : s.checks) {
+    if (c.passed() && ctx.verbosity < 1) continue;
     const char* tag = c.passed() ? "ok     " : c.status == safety::CheckStatus::failed ? "FAILED " : "NOT RUN";
-    say(ctx, "    %s %-20s %s\n", tag, c.id.c_str(), c.message.c_str());
+    say_always(ctx, "    %s %-20s %s\n", tag, c.id.c_str(), c.message.c_str());
     if (c.status == safety::CheckStatus::failed)
       for (std::size_t k = 1; k < c.where.size(); ++k) {
         const auto& w = c.where[k];
-        say(ctx, "            %-20s also: %s %.3f mm, points %zu-%zu (%s), worst %zu at (%.2f, %.2f, %.2f)\n", "", w.part.c_str(), w.value,
-            w.first, w.last, w.segment.c_str(), w.at, w.p_tip_S.x(), w.p_tip_S.y(), w.p_tip_S.z());
+        say_always(ctx, "            %-20s also: %s %.3f mm, points %zu-%zu (%s), worst %zu at (%.2f, %.2f, %.2f)\n", "", w.part.c_str(), w.value,
+                   w.first, w.last, w.segment.c_str(), w.at, w.p_tip_S.x(), w.p_tip_S.y(), w.p_tip_S.z());
       }
   }
 }

@@ -76,6 +76,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
 
   simulation::SimulationOptions<double> so;
   so.resolution_mm = resolution_mm;
+  so.threads = opt.threads;
   const auto t0 = std::chrono::steady_clock::now();
   Progress progress("simulating");
   progress.update(0);
@@ -206,7 +207,13 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   for (int s = 0; s < 7; ++s)
     if (rm.removed_by_segment_mm3[std::size_t(s)] > 0)
       removed[std::string(to_string(static_cast<Segment>(s)))] = rm.removed_by_segment_mm3[std::size_t(s)];
-  out.summary = {{"plan", dir.string()},
+  std::vector<std::string> sim_warnings;
+  if (!rm.neighbours_checked) sim_warnings.push_back("the plan folder has no neighbours.stl: the swept bur was not checked against the neighbours");
+  if (!original) sim_warnings.push_back("the plan folder has no original.stl: the stock is a box around the design, so removal volumes are not the tooth's");
+  for (const auto& c : out.verdict.checks)
+    if (c.status == safety::CheckStatus::failed) sim_warnings.push_back(c.message);
+  out.summary = {{"format_version", kJsonFormatVersion},
+                 {"plan", dir.string()},
                  {"resolution_mm", resolution_mm},
                  {"stock", original ? "original tooth" : "box around the design"},
                  {"removed_mm3", rm.removed_total_mm3},
@@ -223,6 +230,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
                   {{"label", ex.label}, {"samples", ex.samples}, {"exclude_radius_mm", exclude_r}, {"rows", rows_json(ex)}}},
                  {"max_over_reduction_mm", opt.max_over_reduction_mm},
                  {"safe", out.safe},
+                 {"warnings", sim_warnings},
                  {"simulation_safety", verdict_json(out)}};
 
   // Write everything into a temporary folder, then move each file into place.
@@ -241,10 +249,12 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
     if (!f) throw IoError((dir / "simulation.json").string() + ": cannot write");
   }
   nlohmann::json report_summary = out.summary;
+  report_summary.erase("warnings");
+  report_summary["simulation_warnings"] = sim_warnings;
+  std::vector<double> clearance;
   if (fs::exists(dir / "plan.json")) {
-    std::ifstream f(dir / "plan.json");
-    report_summary = nlohmann::json::parse(f, nullptr, false);
-    if (report_summary.is_discarded()) report_summary = nlohmann::json::object();
+    report_summary = read_versioned_json(dir / "plan.json", "the plan's summary");
+    report_summary["simulation_warnings"] = sim_warnings;
     report_summary["removed_mm3"] = rm.removed_total_mm3;
     report_summary["neighbour_intersection_mm3"] = rm.neighbour_intersection_mm3;
     report_summary["simulation_resolution_mm"] = resolution_mm;
@@ -252,8 +262,20 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   }
   // A 0.02 mm simulation has millions of triangles: the report shows it only when it stays light.
   const TriMesh<double>* shown = prepared_S.F.rows() <= 400000 ? &prepared_S : nullptr;
-  write_report(tmp, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, {}, report_summary,
-               &out.table);
+  // The gate's clearance along the path, as plan wrote it (the report keeps its plot after simulate).
+  if (fs::exists(dir / "clearance.csv")) {
+    std::ifstream f(dir / "clearance.csv");
+    std::string line;
+    std::getline(f, line);
+    while (std::getline(f, line)) {
+      const auto comma = line.find(',');
+      if (comma == std::string::npos) break;
+      clearance.push_back(std::strtod(line.c_str() + comma + 1, nullptr));
+    }
+    if (clearance.size() != tp.points.size()) clearance.clear();  // not this toolpath's: no plot rather than a wrong one
+  }
+  write_report(tmp, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, clearance, report_summary,
+               &out.table, &map.vertex_mm);
   for (const char* f : kSimulationFiles) fs::rename(tmp / f, dir / f);
   fs::rename(tmp / "report.html", dir / "report.html");
 

@@ -14,6 +14,7 @@ struct SimulateOptions {
   /// Over-reduction limit: the simulated prepared tooth may lie at most this far inside the design
   /// (in situ), outside the samples near the plan's protection points.
   double max_over_reduction_mm = 0.1;
+  int threads = 2;                      ///< worker threads (resolved: >= 1); results do not depend on it
 };
 
 struct SimulateOutcome {

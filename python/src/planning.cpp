@@ -7,8 +7,20 @@
 
 namespace toothprep::python {
 
+namespace {
+void fill_summary(PyPlan& p) {
+  const auto s = summarize(p.toolpath);
+  p.total_time_s = p.toolpath.total_time_s();
+  p.length_mm = s.length_mm;
+  for (const auto& st : s.stages)
+    if (st.points > 0) p.stage_time_s[std::string(to_string(st.segment))] = st.time_s;
+}
+}  // namespace
+
 void bind_planning(py::module_& m) {
-  py::class_<PyPlan>(m, "Plan", "A planned preparation: the 6-DOF toolpath and its summary (scan frame, mm, s).")
+  py::class_<PyPlan>(m, "Plan",
+                     "A planned preparation: the 6-DOF toolpath (bur tip centres, the constant bur axis, the handpiece yaw "
+                     "per point, feeds and times) and its summary. Scan frame, mm, s.")
       .def_property_readonly("points", [](const PyPlan& p) {
         MatX3<double> P(static_cast<Eigen::Index>(p.toolpath.points.size()), 3);
         for (std::size_t i = 0; i < p.toolpath.points.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = p.toolpath.p_S(i).transpose();
@@ -19,86 +31,100 @@ void bind_planning(py::module_& m) {
         for (std::size_t i = 0; i < p.toolpath.points.size(); ++i)
           Y.row(static_cast<Eigen::Index>(i)) = (p.toolpath.X_ST.linear() * p.toolpath.points[i].yaw_T).transpose();
         return to_numpy(std::move(Y));
-      }, "(n, 3) handpiece y axis (out of the mouth) in the scan frame")
-      .def_property_readonly("axis", [](const PyPlan& p) { const Vec3<double> a = p.toolpath.axis_S(); return py::array_t<double>(3, a.data()); },
+      }, "(n, 3) handpiece y axis (out of the mouth) in the scan frame, unit")
+      .def_property_readonly("axis", [](const PyPlan& p) { return vec3(p.toolpath.axis_S()); },
                              "unit bur axis (tip to shank), scan frame")
       .def_property_readonly("feed_mm_s", [](const PyPlan& p) {
-        Eigen::VectorXd v(static_cast<Eigen::Index>(p.toolpath.points.size()));
-        for (std::size_t i = 0; i < p.toolpath.points.size(); ++i) v(static_cast<Eigen::Index>(i)) = p.toolpath.points[i].feed_mm_s;
-        return to_numpy(std::move(v));
-      })
+        std::vector<double> v;
+        for (const auto& q : p.toolpath.points) v.push_back(q.feed_mm_s);
+        return vec_to_numpy(std::move(v));
+      }, "(n,) feed used to reach each point, mm/s")
       .def_property_readonly("time_s", [](const PyPlan& p) {
-        Eigen::VectorXd v(static_cast<Eigen::Index>(p.toolpath.points.size()));
-        for (std::size_t i = 0; i < p.toolpath.points.size(); ++i) v(static_cast<Eigen::Index>(i)) = p.toolpath.points[i].time_s;
-        return to_numpy(std::move(v));
-      }, "cumulative time at each point, s")
+        std::vector<double> v;
+        for (const auto& q : p.toolpath.points) v.push_back(q.time_s);
+        return vec_to_numpy(std::move(v));
+      }, "(n,) cumulative time at each point, s")
       .def_property_readonly("segments", [](const PyPlan& p) {
         std::vector<std::string> s;
         for (const auto& q : p.toolpath.points) s.emplace_back(to_string(q.segment));
-        return s;
-      }, "stage of each point: entry, prefinishing, axial, transition, occlusal, exit, link")
-      .def_property_readonly("X_ST", [](const PyPlan& p) {
-        Eigen::Matrix<double, 4, 4, Eigen::RowMajor> M = p.toolpath.X_ST.matrix();
-        return py::array_t<double>({4, 4}, M.data());
-      }, "tooth frame in the scan frame (4x4)")
-      .def_property_readonly("protection_points", [](const PyPlan& p) {
-        std::vector<std::pair<std::size_t, double>> v;
-        for (const auto& q : p.toolpath.protection_points) v.emplace_back(q.index, q.penetration_mm);
-        return v;
-      }, "(index, penetration_mm) of points kept inside the finishing-line footprint")
-      .def_readonly("total_time_s", &PyPlan::total_time_s)
-      .def_readonly("length_mm", &PyPlan::length_mm)
-      .def_readonly("stage_time_s", &PyPlan::stage_time_s)
-      .def("write_json", [](const PyPlan& p, const std::string& path) { write_toolpath_json(path, p.toolpath); })
-      .def("write_csv", [](const PyPlan& p, const std::string& path) { write_toolpath_csv(path, p.toolpath); })
-      .def("__len__", [](const PyPlan& p) { return p.toolpath.points.size(); });
+        return str_array(s);
+      }, "(n,) numpy str array: the stage of each point (entry, prefinishing, axial, transition, occlusal, exit, link)")
+      .def_property_readonly("X_ST", [](const PyPlan& p) { return mat4(p.toolpath.X_ST); }, "tooth frame in the scan frame (4x4)")
+      .def_property_readonly("protection_indices", [](const PyPlan& p) {
+        std::vector<std::int64_t> v;
+        for (const auto& q : p.toolpath.protection_points) v.push_back(static_cast<std::int64_t>(q.index));
+        return vec_to_numpy(std::move(v));
+      }, "(k,) int64 indices of the points kept inside the finishing-line footprint (adjacent-teeth protection)")
+      .def_property_readonly("protection_penetration_mm", [](const PyPlan& p) {
+        std::vector<double> v;
+        for (const auto& q : p.toolpath.protection_points) v.push_back(q.penetration_mm);
+        return vec_to_numpy(std::move(v));
+      }, "(k,) how deep the cutter reaches into the design at those points, mm")
+      .def_property_readonly("cutter", [](const PyPlan& p) {
+        const auto& c = p.toolpath.cutter;
+        return py::make_tuple(std::string(to_string(c.kind)), 2 * c.radius_mm, c.flute_length_mm);
+      }, "(kind, diameter_mm, flute_length_mm) of the bur the plan was made for")
+      .def_readonly("total_time_s", &PyPlan::total_time_s, "the whole preparation, s")
+      .def_readonly("length_mm", &PyPlan::length_mm, "path length, mm")
+      .def_readonly("stage_time_s", &PyPlan::stage_time_s, "time per stage (stages with points only), s")
+      .def_readonly("warnings", &PyPlan::warnings, "the planner's warnings, in words")
+      .def("write_json", [](const PyPlan& p, const std::filesystem::path& path) { write_toolpath_json(path.string(), p.toolpath); },
+           py::arg("path"), "Writes the toolpath as toolpath.json (docs/toolpath-format.md); `path` is a str or os.PathLike.")
+      .def("write_csv", [](const PyPlan& p, const std::filesystem::path& path) { write_toolpath_csv(path.string(), p.toolpath); },
+           py::arg("path"), "Writes the toolpath as CSV (index,segment,x,y,z,axis_*,yaw_*,feed_mm_s,time_s; scan frame, mm).")
+      .def("__len__", [](const PyPlan& p) { return p.toolpath.points.size(); })
+      .def("__repr__", [](const PyPlan& p) {
+        char b[160];
+        std::snprintf(b, sizeof b, "<Plan %zu points, %.1f mm, %.1f min>", p.toolpath.points.size(), p.length_mm, p.total_time_s / 60);
+        return std::string(b);
+      });
 
   m.def(
       "plan",
-      [](const VArray& V, const FArray& F, const std::string& tooth, std::optional<std::array<double, 3>> outward,
-         std::optional<std::pair<VArray, FArray>> scan, std::optional<std::pair<VArray, FArray>> original, const std::string& bur,
-         double max_step_mm) {
+      [](const VArray& V, const FArray& F, const py::object& tooth, std::optional<DArray> outward, std::optional<MeshArg> scan,
+         std::optional<MeshArg> original, const std::string& bur, double max_step_mm, int threads) {
         const MeshView<double> mesh = view_of(V, F);
         std::optional<TriMesh<double>> scan_m, orig_m;
         if (scan) scan_m = copy_mesh(scan->first, scan->second);
         if (original) orig_m = copy_mesh(original->first, original->second);
         AnalysisInputs<double> ai;
-        ai.tooth = parse_tooth_kind(tooth);
-        if (outward) ai.outward_S = Vec3<double>((*outward)[0], (*outward)[1], (*outward)[2]);
+        ai.tooth = tooth_of(tooth);
+        if (outward) ai.outward_S = vec3_of(*outward, "outward");
         ai.scan_S = scan_m ? &*scan_m : nullptr;
         ai.unprepared_S = orig_m ? &*orig_m : nullptr;
+        if (!ai.outward_S && !ai.scan_S) throw InputError("plan: give outward (out of the mouth) or a scan to suggest it");
         PlanOptions<double> po;
-        po.cutter = parse_cutter_spec(bur);
+        po.cutter = bur_of(bur);
         po.max_step_mm = max_step_mm;
+        po.threads = threads_of(threads);
         PreparationPlan<double> pp;
         {
           py::gil_scoped_release release;
           pp = plan_preparation(mesh, ai, po);
         }
-        if (!pp.plan.ok) throw InputError("plan infeasible: " + pp.plan.reason);
+        if (!pp.plan.ok) throw PlanInfeasibleError("plan infeasible: " + pp.plan.reason);
         PyPlan out;
         out.toolpath = std::move(pp.plan.toolpath);
         pose::yaw_frame(out.toolpath);
-        out.total_time_s = pp.plan.summary.time_s;
-        out.length_mm = pp.plan.summary.length_mm;
-        for (const auto& st : pp.plan.summary.stages)
-          if (st.points > 0) out.stage_time_s[std::string(to_string(st.segment))] = st.time_s;
+        out.warnings = pp.plan.diagnostics.warnings;
+        fill_summary(out);
         return out;
       },
       py::arg("V"), py::arg("F"), py::kw_only(), py::arg("tooth"), py::arg("outward") = py::none(), py::arg("scan") = py::none(),
-      py::arg("original") = py::none(), py::arg("bur") = "flat:d=1.0,l=4.0", py::arg("max_step_mm") = 0.05,
-      "Plans the full preparation of a prepared-tooth design (V, F in the scan frame, mm). `scan` and `original` are "
-      "(V, F) tuples. Raises InputError for bad input and for an infeasible plan.");
-  m.def("read_toolpath", [](const std::string& path) {
+      py::arg("original") = py::none(), py::arg("bur") = "flat:d=1.0,l=4.0", py::arg("max_step_mm") = 0.05, py::arg("threads") = 2,
+      "Plans the full preparation of a prepared-tooth design (V, F in the scan frame, mm): pre-finishing, axial layers, "
+      "transition, occlusal spiral, links, staged feeds and the handpiece yaw. `tooth` is a kind or an FDI number; "
+      "`outward` the out-of-the-mouth direction (else suggested from `scan`); `scan` and `original` (the unprepared "
+      "tooth, the stock) are (V, F) tuples; `bur` a catalogue code ('856-016', 'SF-10') or a description "
+      "('flat:d=1.0,l=4.0'); `threads` 0 = all hardware threads, 1 = the calling thread (the plan does not depend on "
+      "it). Raises InputError for bad input and PlanInfeasible when no plan can be made. The plan is not yet checked: "
+      "check_plan gives its safety verdict.");
+  m.def("read_toolpath", [](const std::filesystem::path& path) {
     PyPlan p;
-    p.toolpath = read_toolpath_json<double>(path);
-    p.total_time_s = p.toolpath.total_time_s();
-    const auto s = summarize(p.toolpath);
-    p.length_mm = s.length_mm;
-    for (const auto& st : s.stages)
-      if (st.points > 0) p.stage_time_s[std::string(to_string(st.segment))] = st.time_s;
+    p.toolpath = read_toolpath_json<double>(path.string());
+    fill_summary(p);
     return p;
-  }, py::arg("path"), "Reads a toolpath.json written by `toothprep plan` or Plan.write_json.");
+  }, py::arg("path"), "Reads a toolpath.json written by `toothprep plan` or Plan.write_json (str or os.PathLike).");
 }
 
 }  // namespace toothprep::python

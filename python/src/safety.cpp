@@ -15,8 +15,6 @@ namespace toothprep::python {
 
 namespace {
 
-py::array vec3(const Vec3<double>& v) { return py::array_t<double>(3, v.data()); }
-
 py::dict location_dict(const safety::SafetyLocation& w) {
   py::dict d;
   d["first"] = w.first;
@@ -52,30 +50,23 @@ py::dict check_dict(const safety::SafetyCheck& c) {
   return d;
 }
 
-Isometry3<double> iso_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) throw py::value_error("X_BS must be a 4x4 array");
-  Eigen::Matrix4d M;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) M(r, c) = a.at(r, c);
-  return pose::rigid_from_matrix(M, "X_BS");
-}
 
 }  // namespace
 
 void bind_safety(py::module_& m) {
   using safety::CheckStatus;
   py::class_<safety::SafetyLocation>(m, "SafetyLocation", "Where a check fails: a run of path points and its worst point (scan frame, mm).")
-      .def_readonly("first", &safety::SafetyLocation::first)
-      .def_readonly("last", &safety::SafetyLocation::last)
-      .def_readonly("at", &safety::SafetyLocation::at)
+      .def_readonly("first", &safety::SafetyLocation::first, "first path point of the run")
+      .def_readonly("last", &safety::SafetyLocation::last, "last path point of the run")
+      .def_readonly("at", &safety::SafetyLocation::at, "the worst point of the run")
       .def_readonly("value_mm", &safety::SafetyLocation::value, "the check's measure at `at` (a distance or a depth)")
-      .def_property_readonly("tip_S", [](const safety::SafetyLocation& w) { return vec3(w.p_tip_S); })
+      .def_property_readonly("tip_S", [](const safety::SafetyLocation& w) { return vec3(w.p_tip_S); }, "bur tip at `at`, scan frame, mm")
       .def_property_readonly("contact_S", [](const safety::SafetyLocation& w) {
         return w.has_contact_point ? py::object(vec3(w.p_contact_S)) : py::object(py::none());
       })
-      .def_readonly("part", &safety::SafetyLocation::part)
+      .def_readonly("part", &safety::SafetyLocation::part, "the solid: flute, shank, head, neck, body, ...")
       .def_readonly("segment", &safety::SafetyLocation::segment)
-      .def_readonly("touches", &safety::SafetyLocation::touches)
+      .def_readonly("touches", &safety::SafetyLocation::touches, "what it comes near or cuts, in words")
       .def_readonly("collision", &safety::SafetyLocation::collision)
       .def_readonly("depth_mm", &safety::SafetyLocation::depth_mm)
       .def("to_dict", &location_dict);
@@ -128,22 +119,22 @@ void bind_safety(py::module_& m) {
       "check_plan",
       [](const PyPlan& plan, const VArray& V, const FArray& F, std::optional<std::pair<VArray, FArray>> scan,
          std::optional<std::pair<VArray, FArray>> original, std::optional<std::pair<VArray, FArray>> neighbours,
-         std::vector<int> target_faces, std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> X_BS,
-         std::optional<std::string> handpiece, double bur_clearance_mm, double handpiece_clearance_mm, double design_tolerance_mm,
+         std::vector<int> target_faces, std::optional<DArray> X_BS,
+         std::optional<std::filesystem::path> handpiece, double bur_clearance_mm, double handpiece_clearance_mm, double design_tolerance_mm,
          std::size_t max_points, double margin_band_mm, int threads) {
         const TriMesh<double> design = copy_mesh(V, F);
         std::optional<TriMesh<double>> scan_m, orig_m, nb_m;
         if (scan) scan_m = copy_mesh(scan->first, scan->second);
         if (original) orig_m = copy_mesh(original->first, original->second);
         if (neighbours) nb_m = copy_mesh(neighbours->first, neighbours->second);
-        const auto hp = handpiece ? pose::read_handpiece(*handpiece) : pose::default_handpiece();
-        const Isometry3<double> X = X_BS ? iso_of(*X_BS) : safety::nominal_X_BS(plan.toolpath.X_ST);
+        const auto hp = handpiece ? pose::read_handpiece(handpiece->string()) : pose::default_handpiece();
+        const Isometry3<double> X = X_BS ? iso_of(*X_BS, "X_BS") : safety::nominal_X_BS(plan.toolpath.X_ST);
         safety::PlanSafetyOptions o;
         o.bur_clearance_mm = bur_clearance_mm;
         o.handpiece_clearance_mm = handpiece_clearance_mm;
         o.design_tolerance_mm = design_tolerance_mm;
         o.max_points = max_points;
-        o.threads = threads;
+        o.threads = threads_of(threads);
         safety::PlanSafety out;
         {
           py::gil_scoped_release release;
@@ -176,7 +167,8 @@ void bind_safety(py::module_& m) {
       "The safety verdict of `plan` for the design (V, F): the checks `toothprep plan` gates its robot program on. "
       "`scan`, `original` (the unprepared tooth) and `neighbours` are (V, F) tuples in the scan frame; `target_faces` "
       "lists scan faces of the target tooth; `X_BS` (4x4, mm) places the scan in the UR3e base (default: the CLI's "
-      "nominal set-up); `handpiece` is a handpiece JSON file (default: the built-in model). Returns a PlanSafety.");
+      "nominal set-up); `handpiece` is a handpiece JSON file, str or os.PathLike (default: the built-in model); "
+      "`threads` 0 = all hardware threads, 1 = the calling thread (the verdict does not depend on it). Returns a PlanSafety.");
 }
 
 }  // namespace toothprep::python
