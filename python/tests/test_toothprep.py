@@ -37,6 +37,7 @@ def test_prepared_tooth_has_one_boundary_loop_equal_to_the_finishing_line(molar)
     V, F = molar["prepared"]
     loops = tp.boundary_loops(V, F)
     assert len(loops) == 1
+    assert isinstance(loops[0], np.ndarray) and loops[0].dtype == np.int32
     assert len(loops[0]) == len(molar["finishing_line"])
 
 
