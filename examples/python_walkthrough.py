@@ -1,6 +1,6 @@
 """A notebook-style walk through toothprep from Python (Debian's /usr/bin/python3 with numpy).
 
-Run after building:  PYTHONPATH=build/python /usr/bin/python3 examples/python_walkthrough.py
+Run after `pip install --no-build-isolation .` (README), or from a build folder: PYTHONPATH=build/python /usr/bin/python3 examples/python_walkthrough.py
 Every array is in millimetres in the scan frame; times in seconds.
 """
 import numpy as np

@@ -3,7 +3,8 @@
 # a phantom planned and simulated, the exact CSV header, the safety gate (no robot program for an unsafe
 # plan, exit 3), atomic output folders, and the report rendered in headless Chromium with its verdict banner.
 set -u
-exe="$1"; data="$2"; work="$3"
+exe="$1"; data="$2"; work="$3"; cli_md="${4:-$(dirname "$0")/../../../docs/cli.md}"
+src="$(cd "$(dirname "$cli_md")/.." && pwd)"
 rm -rf "$work"; mkdir -p "$work"
 fail=0
 check() {  # check NAME EXPECTED_RC COMMAND... ; stderr+stdout kept in $work/NAME.log
@@ -17,20 +18,54 @@ expect_text() {  # expect_text NAME TEXT
 }
 
 check help 0 "$exe" --help
-# Every exit code the CLI returns is listed in its help (and in docs/cli.md).
+# Every exit code the CLI returns (the Exit enum of cli_common.hpp) is listed in its help and in docs/cli.md.
+codes=$(grep -o 'enum Exit : int {[^}]*}' "$src/apps/toothprep/cli_common.hpp" | grep -o '= [0-9]*' | grep -o '[0-9]*' | sort -u)
+[ -n "$codes" ] || { echo "FAIL exit codes: none found in cli_common.hpp"; fail=1; }
+for code in $codes; do
+  grep -qE "^  $code [a-z]" "$work/help.log" || { echo "FAIL help: exit code $code is not listed"; fail=1; }
+  grep -qE "^\| $code \| " "$cli_md" || { echo "FAIL docs/cli.md: exit code $code is not in its table"; fail=1; }
+done
 for code in "0 ok" "1 input error" "2 usage error" "3 plan infeasible, or unsafe" "4 internal error"; do expect_text help "$code"; done
+for opt in --threads --config -q -v; do expect_text help "$opt"; done
 check plan_help 0 "$exe" plan --help
 for opt in --bur-clearance --handpiece-clearance --design-tolerance --max-points --margin-band --allow-unsafe --force; do expect_text plan_help "$opt"; done
 check no_subcommand 2 "$exe"
 check unknown_option 2 "$exe" plan --bogus
 check bad_tooth 2 "$exe" plan --prep x.stl --tooth wisdom --out "$work/x"
+expect_text bad_tooth "molar, premolar, canine, incisor"
+# Not an FDI tooth, not a bur in the catalogue: usage errors that name the valid choices.
+check bad_fdi 2 "$exe" plan --prep x.stl --tooth 19 --out "$work/x"
+expect_text bad_fdi "19: not an FDI tooth number"
+expect_text bad_fdi "11-18, 21-28, 31-38, 41-48"
+check bad_bur_code 2 "$exe" plan --prep x.stl --tooth 36 --bur 847KR-016 --out "$work/x"
+expect_text bad_bur_code "856 round-end taper (012, 014, 016, 018, 021)"
+expect_text bad_bur_code "SF-10"
+check burs 0 "$exe" burs
+expect_text burs "856"
+expect_text burs "round-end taper"
+check quiet_verbose 2 "$exe" -q -v burs
 check missing_file 1 "$exe" inspect --prep "$work/does-not-exist.stl"
 expect_text missing_file "does-not-exist.stl"
 check truncated_stl 1 "$exe" inspect --prep "$data/bad/stl_truncated.stl"
 expect_text truncated_stl "stl_truncated.stl"
-check bad_bur 1 "$exe" plan --prep "$data/bad/stl_truncated.stl" --tooth molar --outward 0,1,0 --bur flat:d=-1 --out "$work/x"
+check bad_bur 2 "$exe" plan --prep "$data/bad/stl_truncated.stl" --tooth molar --outward 0,1,0 --bur flat:d=-1 --out "$work/x"
+expect_text bad_bur "dimensions out of range"
 
-check phantom 0 "$exe" phantom --kind molar --seed 2 --resolution 0.3 --out "$work/case"
+check phantom 0 "$exe" phantom --kind 36 --seed 2 --resolution 0.3 --out "$work/case"
+# A mesh in metres (the phantom scaled by 1/1000): refused with the units hint, not a geometric message.
+python3 - "$work/case/prepared.stl" "$work/prepared_m.stl" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read()
+n = struct.unpack_from("<I", b, 80)[0]
+out = bytearray(b[:84])
+for i in range(n):
+    rec = b[84 + 50 * i: 84 + 50 * (i + 1)]
+    v = struct.unpack_from("<12f", rec)
+    out += struct.pack("<12f", *(v[:3] + tuple(x / 1000 for x in v[3:]))) + rec[48:]
+open(sys.argv[2], "wb").write(out)
+PY
+check metres 1 "$exe" inspect --prep "$work/prepared_m.stl" --tooth 36
+expect_text metres "the mesh looks like metres: scale by 1000?"
 check closed_mesh 1 "$exe" inspect --prep "$work/case/unprepared.stl"
 expect_text closed_mesh "closed surface"
 check outward_along_axis 1 "$exe" plan --prep "$work/case/prepared.stl" --tooth molar --outward 0,0,1 --out "$work/x"
@@ -40,9 +75,25 @@ check plan 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/sca
   --tooth molar --outward 0,1,0 --out "$work/plan" --json
 expect_text plan '"time_s"'
 expect_text plan '"safe": true'
-for f in toolpath.json toolpath.csv program.script report.html plan.json; do
+for f in toolpath.json toolpath.csv program.script report.html plan.json clearance.csv; do
   [ -s "$work/plan/$f" ] || { echo "FAIL plan: $f missing"; fail=1; }
 done
+grep -q '"format_version": 1' "$work/plan/plan.json" || { echo "FAIL plan: plan.json has no format_version"; fail=1; }
+grep -q '"format_version": 1' "$work/case/truth.json" || { echo "FAIL phantom: truth.json has no format_version"; fail=1; }
+grep -q 'd=1.000000' "$work/plan.log" && { echo "FAIL plan: the bur is printed with six decimals"; fail=1; }
+# The same plan with one thread and with all of them, quietly, from a configuration file: the same path;
+# -q prints the verdict only.
+printf 'threads = 1\n[plan]\nbur = "SF-10"\n' > "$work/one.toml"
+check plan_threads1 0 "$exe" --config "$work/one.toml" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" \
+  --original "$work/case/unprepared.stl" --tooth 36 --outward 0,1,0 --out "$work/plan_t1" -q
+check plan_threads0 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" \
+  --original "$work/case/unprepared.stl" --tooth molar --outward 0,1,0 --out "$work/plan_t0" --threads 0 -v
+cmp -s "$work/plan_t1/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: the toolpath depends on the thread count"; fail=1; }
+cmp -s "$work/plan/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: --threads 0 changed the toolpath"; fail=1; }
+expect_text plan_threads1 "safety gate: PASSED"
+[ "$(grep -c . "$work/plan_threads1.log")" -le 2 ] || { echo "FAIL -q: more than the verdict printed"; sed 's/^/    /' "$work/plan_threads1.log" | head; fail=1; }
+grep -q '"label": "SF-10' "$work/plan_t1/plan.json" || { echo "FAIL --config: the [plan] bur was not used"; fail=1; }
+expect_text plan_threads0 "threads"
 ls -a "$work" | grep -q '^\.plan\.' && { echo "FAIL plan: a temporary folder was left beside --out"; fail=1; }
 # A non-empty --out is refused without --force (nothing is planned, the earlier run stays whole) …
 check out_not_empty 1 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" --original "$work/case/unprepared.stl" \
@@ -76,7 +127,27 @@ check design_three_neighbours 1 "$exe" design --unprepared "$real/Ref_Mesh_Tag=0
   --neighbours "$real/Ref_Mesh_Tag=0_FDI=35.obj,$real/Ref_Mesh_Tag=0_FDI=37.obj,$real/Ref_Mesh_Tag=0_FDI=35.obj" --out "$work/x"
 expect_text design_three_neighbours "at most two"
 check design_open_prep 1 "$exe" design --unprepared "$work/case/prepared.stl" --out "$work/x"
+grep -q '"format_version": 1' "$work/design/design.json" || { echo "FAIL design: design.json has no format_version"; fail=1; }
 outward=$(python3 -c "import json,sys; print(','.join(str(v) for v in json.load(open(sys.argv[1]))['outward']['direction']))" "$work/design/design.json")
+# The design folder planned directly (no jq): the same inputs, the design's axis and outward direction.
+"$exe" plan --design "$work/design" --tooth 36 --out "$work/plan_design" --json >"$work/plan_design.log" 2>&1
+rc=$?
+if [ $rc = 0 ] || [ $rc = 3 ]; then echo "ok   plan_design (exit $rc)"; else echo "FAIL plan_design: exit $rc"; head -20 "$work/plan_design.log"; fail=1; fi
+python3 - "$work/plan_design/plan.json" "$work/design/design.json" <<'PY' || fail=1
+import json, sys
+p, d = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+ok = (p["format_version"] == 1 and p["fdi"] == 36 and p["design_folder"] and "design.json" in p["outward_source"]
+      and p["tool_axis_source"] == "the design's insertion axis"
+      and max(abs(a - b) for a, b in zip(p["tool_axis"], d["insertion_axis"])) < 1e-9
+      and sum(a * b for a, b in zip(p["outward"], d["outward"]["direction"])) > 0.99
+      and all("design: " + w in p["input_warnings"] for w in d["warnings"]))
+if not ok:
+    print("FAIL plan_design: plan.json does not carry the design folder's inputs:", json.dumps({k: p.get(k) for k in
+          ("format_version", "fdi", "design_folder", "outward_source", "tool_axis_source", "tool_axis", "outward", "input_warnings")}))
+    sys.exit(1)
+PY
+check plan_design_missing 1 "$exe" plan --design "$work/nowhere" --out "$work/x"
+expect_text plan_design_missing "nowhere"
 # The real molar plans (reachable) and the gate decides: exit 0 with program.script, or exit 3 with the
 # reason and no program — never a program with a failed check.
 "$exe" plan --prep "$work/design/prepared.stl" --scan "$work/design/scan.stl" --original "$work/design/unprepared.stl" \
@@ -165,6 +236,14 @@ else
     echo "FAIL report: the page logged errors"; grep -E 'Uncaught|CONSOLE' "$work/chrome.log" | head; fail=1
   fi
   [ $fail -eq 0 ] && echo "ok   report ($colours colours in the 3D view)"
+  # After simulate: the deviation as a colour map on the prepared tooth, the clearance plot kept, no JSON
+  # string and no unrounded number shown.
+  grep -q 'data-deviation-map="applied"' "$work/dom.html" || { echo "FAIL report: no deviation colour map in the 3D view"; fail=1; }
+  grep -q 'id="deviation-legend"' "$work/dom.html" || { echo "FAIL report: no deviation legend"; fail=1; }
+  grep -q 'data-json-visible="0"' "$work/dom.html" || { echo "FAIL report: a JSON string is shown"; fail=1; }
+  grep -q 'data-long-number=""' "$work/dom.html" || { echo "FAIL report: an unrounded number is shown: $(grep -o 'data-long-number="[^"]*"' "$work/dom.html")"; fail=1; }
+  grep -q 'no data' "$work/dom.html" && { echo "FAIL report: a plot says 'no data' after simulate"; fail=1; }
+  grep -q 'id="stages"' "$work/dom.html" || { echo "FAIL report: no per-stage table"; fail=1; }
   grep -q 'data-banner="safe"' "$work/dom.html" && grep -q 'data-banner-colour="rgb(46, 125, 50)"' "$work/dom.html" \
     || { echo "FAIL report: the safe plan's report has no green banner"; fail=1; }
   # The blocked plan's report shows a red banner naming the failed checks.
@@ -172,7 +251,8 @@ else
     --disable-component-update --disable-sync --no-first-run --user-data-dir="$work/chrome" --virtual-time-budget=15000 \
     --dump-dom "file://$work/plan34/report.html" >"$work/dom34.html" 2>"$work/chrome34.log"
   if grep -q 'data-banner="blocked"' "$work/dom34.html" && grep -q 'data-banner-colour="rgb(198, 40, 40)"' "$work/dom34.html" \
-     && grep -q 'Safety gate: BLOCKED' "$work/dom34.html"; then echo "ok   report banner (red: blocked, green: safe)"
+     && grep -q 'Safety gate: BLOCKED' "$work/dom34.html" && grep -q 'data-json-visible="0"' "$work/dom34.html"; then
+    echo "ok   report banner (red: blocked, green: safe)"
   else echo "FAIL report: the blocked plan's report has no red banner"; grep -o 'data-banner[a-z-]*="[^"]*"' "$work/dom34.html"; fail=1; fi
 fi
 exit $fail
