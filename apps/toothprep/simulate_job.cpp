@@ -3,6 +3,8 @@
 #include "simulate_job.hpp"
 
 #include <chrono>
+#include <cstdlib>
+#include <optional>
 #include <fstream>
 
 #include <unistd.h>
@@ -64,6 +66,9 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
                                        "(plan again with --allow-unsafe to study it)");
     throw IoError(tp_file.string() + ": no such file (is " + dir.string() + " a plan directory?)");
   }
+  // The plan's summary (for the report) is checked before anything is removed or computed.
+  std::optional<nlohmann::json> plan_json;
+  if (fs::exists(dir / "plan.json")) plan_json = read_versioned_json(dir / "plan.json", "the plan's summary");
   // No stale results: an earlier simulation's files go before anything is computed.
   for (const char* f : kSimulationFiles) fs::remove(dir / f);
   const Toolpath<double> tp = read_toolpath_json(tp_file.string());
@@ -252,8 +257,8 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   report_summary.erase("warnings");
   report_summary["simulation_warnings"] = sim_warnings;
   std::vector<double> clearance;
-  if (fs::exists(dir / "plan.json")) {
-    report_summary = read_versioned_json(dir / "plan.json", "the plan's summary");
+  if (plan_json) {
+    report_summary = *plan_json;
     report_summary["simulation_warnings"] = sim_warnings;
     report_summary["removed_mm3"] = rm.removed_total_mm3;
     report_summary["neighbour_intersection_mm3"] = rm.neighbour_intersection_mm3;

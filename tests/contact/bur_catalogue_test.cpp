@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "toothprep/contact/cutters.hpp"
 
@@ -145,5 +147,17 @@ TEST(BurCatalogue, MalformedCataloguesAreRefusedNamingTheFile) {
   EXPECT_THROW(read_bur_catalogue("/nonexistent/burs.json"), IoError);
 }
 
+}  // namespace
+}  // namespace toothprep
+
+namespace toothprep {
+namespace {
+TEST(BurCatalogue, EveryShapeIsDocumentedInTheCliReference) {
+  std::ifstream f(std::string(TOOTHPREP_TEST_DATA) + "/../../docs/cli.md");
+  const std::string doc((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(doc.empty());
+  for (const auto& s : shipped().shapes) EXPECT_NE(doc.find(s.figure), std::string::npos) << s.figure << " " << s.name;
+  for (const auto& a : shipped().aliases) EXPECT_NE(doc.find(a.code), std::string::npos) << a.code;
+}
 }  // namespace
 }  // namespace toothprep
