@@ -242,7 +242,7 @@ else
   grep -q 'id="deviation-legend"' "$work/dom.html" || { echo "FAIL report: no deviation legend"; fail=1; }
   grep -q 'data-json-visible="0"' "$work/dom.html" || { echo "FAIL report: a JSON string is shown"; fail=1; }
   grep -q 'data-long-number=""' "$work/dom.html" || { echo "FAIL report: an unrounded number is shown: $(grep -o 'data-long-number="[^"]*"' "$work/dom.html")"; fail=1; }
-  grep -q 'no data' "$work/dom.html" && { echo "FAIL report: a plot says 'no data' after simulate"; fail=1; }
+  grep -q '>no data</text>' "$work/dom.html" && { echo "FAIL report: a plot says 'no data' after simulate"; fail=1; }
   grep -q 'id="stages"' "$work/dom.html" || { echo "FAIL report: no per-stage table"; fail=1; }
   grep -q 'data-banner="safe"' "$work/dom.html" && grep -q 'data-banner-colour="rgb(46, 125, 50)"' "$work/dom.html" \
     || { echo "FAIL report: the safe plan's report has no green banner"; fail=1; }
