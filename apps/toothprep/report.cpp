@@ -195,7 +195,14 @@ std::string duration(double s) {
 
 std::string vec_text(const nlohmann::json& v) {
   if (!v.is_array() || v.size() != 3) return "-";
-  return "(" + fmt(v[0].get<double>(), 3) + ", " + fmt(v[1].get<double>(), 3) + ", " + fmt(v[2].get<double>(), 3) + ")";
+  // Appended piece by piece: `"(" + std::string&&` trips GCC 12's -Wrestrict false positive.
+  std::string s = "(";
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (k) s += ", ";
+    s += fmt(v[k].get<double>(), 3);
+  }
+  s += ")";
+  return s;
 }
 
 std::string str_of(const nlohmann::json& j, const char* key) {
