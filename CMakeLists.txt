@@ -56,8 +56,8 @@ endif()
 # The shipped data: the bur catalogue (data/burs.json) and the handpiece models.
 set(TOOTHPREP_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/toothprep)
 set(TOOTHPREP_BUR_CATALOGUE ${PROJECT_SOURCE_DIR}/data/burs.json)
-install(FILES ${TOOTHPREP_BUR_CATALOGUE} DESTINATION ${TOOTHPREP_INSTALL_DATADIR})
-install(DIRECTORY data/handpiece DESTINATION ${TOOTHPREP_INSTALL_DATADIR})
+install(FILES ${TOOTHPREP_BUR_CATALOGUE} DESTINATION ${TOOTHPREP_INSTALL_DATADIR} COMPONENT dev)
+install(DIRECTORY data/handpiece DESTINATION ${TOOTHPREP_INSTALL_DATADIR} COMPONENT dev)
 
 if(TOOTHPREP_BUILD_TESTS)
   enable_testing()
@@ -77,15 +77,17 @@ if(TOOTHPREP_BUILD_PYTHON AND EXISTS ${PROJECT_SOURCE_DIR}/python/CMakeLists.txt
 endif()
 
 # The installed package, one export per component (cmake/toothprepConfig.cmake.in): a consumer of
-# toothprep::core needs neither FCL nor pkg-config. `ur` is a component when the build defines the
+# toothprep::core needs neither FCL nor pkg-config. Everything a C++ consumer needs (headers, CMake
+# config, pkg-config files, data) is the install component `dev`: `cmake --install build --component dev`
+# installs it without the programs. `ur` is a component when the build defines the
 # toothprep::ur target (the UR driver).
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${TOOTHPREP_GENERATED_INCLUDE}/toothprep/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/toothprep)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(FILES ${TOOTHPREP_GENERATED_INCLUDE}/toothprep/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/toothprep COMPONENT dev)
 set(TOOTHPREP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep)
-install(TARGETS toothprep_core EXPORT toothprepCoreTargets)
-install(EXPORT toothprepCoreTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
-install(TARGETS toothprep_safety EXPORT toothprepSafetyTargets)
-install(EXPORT toothprepSafetyTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
+install(TARGETS toothprep_core EXPORT toothprepCoreTargets COMPONENT dev)
+install(EXPORT toothprepCoreTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR} COMPONENT dev)
+install(TARGETS toothprep_safety EXPORT toothprepSafetyTargets COMPONENT dev)
+install(EXPORT toothprepSafetyTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR} COMPONENT dev)
 set(TOOTHPREP_COMPONENTS core safety)
 set(TOOTHPREP_UR_NEEDS "")
 if(TARGET toothprep::ur)
@@ -101,9 +103,9 @@ if(TARGET toothprep::ur)
     set(TOOTHPREP_UR_NEEDS safety)
   endif()
   install(TARGETS ${_ur} EXPORT toothprepUrTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(EXPORT toothprepUrTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR})
+  install(EXPORT toothprepUrTargets NAMESPACE toothprep:: DESTINATION ${TOOTHPREP_CMAKE_DIR} COMPONENT dev)
   list(APPEND TOOTHPREP_COMPONENTS ur)
 endif()
 configure_package_config_file(cmake/toothprepConfig.cmake.in
@@ -112,11 +114,11 @@ configure_package_config_file(cmake/toothprepConfig.cmake.in
   PATH_VARS TOOTHPREP_INSTALL_DATADIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${PROJECT_BINARY_DIR}/toothprepConfig.cmake ${PROJECT_BINARY_DIR}/toothprepConfigVersion.cmake
-  cmake/FindPolyclipping.cmake DESTINATION ${TOOTHPREP_CMAKE_DIR})
+  cmake/FindPolyclipping.cmake DESTINATION ${TOOTHPREP_CMAKE_DIR} COMPONENT dev)
 
 # pkg-config files (relocatable: the prefix is found from the file's own folder).
 set(TOOTHPREP_PC_DIR ${CMAKE_INSTALL_DATADIR}/pkgconfig)
 file(RELATIVE_PATH TOOTHPREP_PC_TO_PREFIX /prefix/${TOOTHPREP_PC_DIR} /prefix)
 configure_file(cmake/toothprep.pc.in ${PROJECT_BINARY_DIR}/toothprep.pc @ONLY)
 configure_file(cmake/toothprep-safety.pc.in ${PROJECT_BINARY_DIR}/toothprep-safety.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/toothprep.pc ${PROJECT_BINARY_DIR}/toothprep-safety.pc DESTINATION ${TOOTHPREP_PC_DIR})
+install(FILES ${PROJECT_BINARY_DIR}/toothprep.pc ${PROJECT_BINARY_DIR}/toothprep-safety.pc DESTINATION ${TOOTHPREP_PC_DIR} COMPONENT dev)

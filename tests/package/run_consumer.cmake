@@ -6,7 +6,9 @@ file(STRINGS ${BINARY_DIR}/include/toothprep/version.hpp vline REGEX "define TOO
 string(REGEX MATCH "\"([0-9.]+)\"" _ "${vline}")
 set(VERSION "${CMAKE_MATCH_1}")
 file(REMOVE_RECURSE ${WORK_DIR})
-execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix RESULT_VARIABLE rc OUTPUT_QUIET)
+# The `dev` install component: the headers, CMake config, pkg-config files and data (not the programs, so
+# the test needs no CLI or driver built).
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix --component dev RESULT_VARIABLE rc OUTPUT_QUIET)
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
