@@ -37,7 +37,8 @@ def test_stubtest_finds_the_stubs_match_the_module():
 
 def test_every_name_stubgen_sees_is_in_the_stub():
     with tempfile.TemporaryDirectory() as d:
-        r = run("-m", "mypy.stubgen", "-m", "toothprep._toothprep", "-o", d, cwd=d)
+        # Debian's mypy is compiled (mypyc): `python -m mypy.stubgen` has no code object, so call its main.
+        r = run("-c", "import sys; from mypy.stubgen import main; main(sys.argv[1:])", "-m", "toothprep._toothprep", "-o", d, cwd=d)
         assert r.returncode == 0, r.stdout + r.stderr
         generated = (pathlib.Path(d) / "toothprep" / "_toothprep.pyi").read_text()
     shipped = (PKG / "_toothprep.pyi").read_text()
