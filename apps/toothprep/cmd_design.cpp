@@ -126,6 +126,7 @@ DesignOutcome run_design(const Context& ctx, const DesignJob& job) {
   }
   const nlohmann::json fdi_json = job.fdi ? nlohmann::json(*job.fdi) : nlohmann::json(nullptr);
   res.summary = {
+      {"format_version", kJsonFormatVersion},
       {"unprepared", job.unprepared_name},
       {"arch", job.arch ? nlohmann::json(job.arch_name) : nlohmann::json(nullptr)},
       {"fdi", job.fdi ? nlohmann::json(*job.fdi) : nlohmann::json(nullptr)},

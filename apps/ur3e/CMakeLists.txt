@@ -29,9 +29,8 @@ target_link_libraries(toothprep-ur3e PRIVATE toothprep_ur CLI11::CLI11 toothprep
 target_compile_definitions(toothprep-ur3e PRIVATE TOOTHPREP_VERSION="${PROJECT_VERSION}")
 
 install(TARGETS toothprep-ursim toothprep-ur3e RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT ur)
-install(TARGETS toothprep_ur EXPORT toothprepUrTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT ur)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT ur)
-install(EXPORT toothprepUrTargets NAMESPACE toothprep:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/toothprep COMPONENT ur)
+# The library itself and its export are installed by the top level with the other components.
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 
 if(TOOTHPREP_BUILD_TESTS)
   find_package(GTest REQUIRED)
