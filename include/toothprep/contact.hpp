@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// Umbrella header of the contact module: cutters, the contact mesh, push-cutter, drop-cutter and the
-/// overlap check.
+/// Umbrella header of the contact module: cutters, the contact mesh, push-cutter, drop-cutter, the
+/// overlap check and the clearance check.
 
+#include "toothprep/contact/clearance.hpp"
 #include "toothprep/contact/contact_mesh.hpp"
 #include "toothprep/contact/cutter_spec.hpp"
 #include "toothprep/contact/cutters.hpp"

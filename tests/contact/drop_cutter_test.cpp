@@ -214,3 +214,45 @@ TYPED_TEST(DropTyped, BatchIsIdenticalForAnyThreadCount) {
     expect_same_drop(one[i], drop_cutter(c, cm, xy[i]), "single query " + std::to_string(i));
   }
 }
+
+// The shank decides a drop: a block top at z = 3 lying 0.6 … 1.0 mm from the axis (beyond the 0.5 mm
+// flute, within the 0.8 mm shank) stops the bur with its tip at 3 − 4 = −1 (the shank's lower face on
+// the block); without the shank the flute falls past it onto the floor at z = −2.
+TYPED_TEST(DropTyped, TheShankLandsOnABlockBesideTheFlute) {
+  using S = TypeParam;
+  const S e = std::numeric_limits<S>::digits > 30 ? S(1e-9) : S(2e-4);
+  TriMesh<S> m = toothprep::testing::quad<S>({0.6, -0.2, 3}, {1.0, -0.2, 3}, {1.0, 0.2, 3}, {0.6, 0.2, 3});
+  const TriMesh<S> floor = toothprep::testing::quad<S>({-5, -5, -2}, {5, -5, -2}, {5, 5, -2}, {-5, 5, -2});
+  m = concatenate(m, floor);
+  const ContactMesh<S> cm(m);
+  const FlatEndCutter<S> flute(S(0.5), S(4));
+  const auto a = drop_cutter(flute, cm, Vec2<S>(0, 0));
+  ASSERT_TRUE(a);
+  EXPECT_NEAR(a->cl.z(), S(-2), e);
+  const auto bur = with_shank(flute, BurShank{0.8, 5.0});
+  const auto b = drop_cutter(bur, cm, Vec2<S>(0, 0));
+  ASSERT_TRUE(b);
+  EXPECT_NEAR(b->cl.z(), S(-1), e);
+  expect_same_drop(b, drop_cutter_brute_force(bur, cm, Vec2<S>(0, 0)), "shank block");
+}
+
+TYPED_TEST(DropTyped, ShankedBurTreeEqualsBruteForceAndTouches) {
+  using S = TypeParam;
+  const bool dbl = std::numeric_limits<S>::digits > 30;
+  const S at_most = dbl ? S(1e-9) : S(2e-4), further = dbl ? S(1e-6) : S(1e-2);
+  const ContactMesh<S> cm(toothprep::testing::synthetic_tooth<S>(40, 20));
+  const auto xy = random_xy<S>(1500, 23u, 5.0);
+  for (const auto& spec : {parse_cutter_spec("flat:d=1.0,l=4"), parse_cutter_spec("ball:d=1.0,l=4")})
+    visit_cutter<S>(spec, BurShank{0.8, 5.0}, [&](const auto& c) {
+      int checked = 0;
+      for (std::size_t i = 0; i < xy.size(); ++i) {
+        const auto r = drop_cutter(c, cm, xy[i]);
+        expect_same_drop(r, drop_cutter_brute_force(c, cm, xy[i]), std::string(to_string(spec.kind)) + "+shank query " + std::to_string(i));
+        if (!r || r->cc.z() - r->cl.z() >= c.length() - S(10) * at_most) continue;
+        ++checked;
+        ASSERT_LE(cutter_overlap_depth(c, cm, r->cl), at_most) << "query " << i;
+        ASSERT_GT(cutter_overlap_depth(c, cm, Vec3<S>(r->cl - Vec3<S>(0, 0, further))), S(0)) << "query " << i;
+      }
+      EXPECT_GT(checked, 1000);
+    });
+}

@@ -366,3 +366,65 @@ TYPED_TEST(PushTyped, SingleFeatureFunctions) {
   EXPECT_NEAR(v->lambda, S(0.4), tol_v<S>());
   EXPECT_FALSE(push_vertex(c, Vec3<S>(S(2), S(0.6), S(1)), q));
 }
+
+// The shank decides: a wall x = 2 that only starts at z = 4.5 (above the 4 mm flute) is reached by the
+// 0.8 mm shank at x = 1.2, so the push stops there with the flute 0.7 mm off anything; without the
+// shank the push passes under the wall.
+TYPED_TEST(PushTyped, TheShankStopsThePushBeforeTheFluteReachesAWallAbove) {
+  using S = TypeParam;
+  const ContactMesh<S> cm(quad<S>({2, -5, 4.5}, {2, 5, 4.5}, {2, 5, 9}, {2, -5, 9}));
+  const FlatEndCutter<S> flute(S(0.5), S(4));
+  EXPECT_FALSE(push_cutter(flute, cm, along_x<S>()));
+  const auto bur = with_shank(flute, BurShank{0.8, 5.0});
+  const auto r = push_cutter(bur, cm, along_x<S>());
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->cl.x(), S(1.2), tol_v<S>());
+  EXPECT_NEAR(r->cc.z(), S(4.5), tol_v<S>());
+  expect_same(r, push_cutter_brute_force(bur, cm, along_x<S>()), "shank wall");
+  // The overlap there is zero; 0.1 further the shank is 0.1 inside the wall.
+  EXPECT_NEAR(cutter_overlap_depth(bur, cm, r->cl), S(0), tol_v<S>());
+  EXPECT_NEAR(cutter_overlap_depth(bur, cm, Vec3<S>(S(1.3), 0, 0)), S(0.1), 10 * tol_v<S>());
+  EXPECT_NEAR(cutter_overlap_depth(flute, cm, Vec3<S>(S(1.3), 0, 0)), S(0), tol_v<S>());
+}
+
+TYPED_TEST(PushTyped, ShankedBurTreeEqualsBruteForce) {
+  using S = TypeParam;
+  const std::vector<TriMesh<S>> meshes{toothprep::testing::synthetic_tooth<S>(24, 14), toothprep::testing::soup<S>(300, 5u)};
+  for (std::size_t mi = 0; mi < meshes.size(); ++mi) {
+    const ContactMesh<S> cm(meshes[mi]);
+    const auto qs = random_pushes<S>(1500, 300u + static_cast<unsigned>(mi));
+    for (const auto& spec : {parse_cutter_spec("flat:d=1.0,l=4"), parse_cutter_spec("bull:d=1.0,rc=0.2,l=4")})
+      visit_cutter<S>(spec, BurShank{0.8, 5.0}, [&](const auto& c) {
+        int hits = 0;
+        for (std::size_t i = 0; i < qs.size(); ++i) {
+          const auto a = push_cutter(c, cm, qs[i]);
+          expect_same(a, push_cutter_brute_force(c, cm, qs[i]),
+                      std::string(to_string(spec.kind)) + "+shank mesh " + std::to_string(mi) + " query " + std::to_string(i));
+          hits += a.has_value();
+        }
+        EXPECT_GT(hits, 100);
+      });
+  }
+}
+
+// Touching without overlap at the contact and overlap just beyond it, for the whole bur.
+TYPED_TEST(PushTyped, ShankedBurTouchesWithoutOverlap) {
+  using S = TypeParam;
+  const bool dbl = std::numeric_limits<S>::digits > 30;
+  const S at_most = dbl ? S(1e-9) : S(2e-4), further = dbl ? S(1e-6) : S(1e-2);
+  const ContactMesh<S> cm(toothprep::testing::synthetic_tooth<S>(40, 20));
+  const auto qs = random_pushes<S>(1500, 8u);
+  const auto c = with_shank(FlatEndCutter<S>(S(0.5), S(4)), BurShank{0.8, 5.0});
+  int checked = 0;
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const auto& q = qs[i];
+    if (cutter_overlap_depth(c, cm, Vec3<S>(q.p1.x(), q.p1.y(), q.z0)) > S(0)) continue;
+    const auto r = push_cutter(c, cm, q);
+    if (!r || r->lambda <= S(0)) continue;
+    ++checked;
+    ASSERT_LE(cutter_overlap_depth(c, cm, r->cl), at_most) << "query " << i << " CL " << r->cl.transpose();
+    const Vec2<S> d = (q.p2 - q.p1).normalized();
+    ASSERT_GT(cutter_overlap_depth(c, cm, Vec3<S>(r->cl + further * Vec3<S>(d.x(), d.y(), 0))), S(0)) << "query " << i;
+  }
+  EXPECT_GT(checked, 200);
+}

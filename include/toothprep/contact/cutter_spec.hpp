@@ -31,6 +31,15 @@ struct CutterSpec {
   double half_angle_rad = 0.0;
 };
 
+/// The bur's shank above the flute, modelled as a cylinder: radius and exposed length (from the top
+/// of the flute to the handpiece head), mm. Defaults: the FG (friction-grip) shank of the default
+/// handpiece (data/handpiece/default.json: 1.6 mm diameter, 5 mm exposed). Length or radius 0: no shank.
+struct BurShank {
+  double radius_mm = 0.8;
+  double length_mm = 5.0;
+  friend bool operator==(const BurShank&, const BurShank&) = default;
+};
+
 inline std::string_view to_string(CutterKind k) {
   switch (k) {
     case CutterKind::flat: return "flat";

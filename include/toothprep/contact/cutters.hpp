@@ -1,16 +1,19 @@
 #pragma once
 /// \file
-/// Exact cutter (bur) geometry for the contact kernels: the `Cutter` concept, five concrete cutters and
-/// `visit_cutter`, which maps a run-time `CutterSpec` onto them.
+/// Exact cutter (bur) geometry for the contact kernels: the `Cutter` concept, five concrete cutters,
+/// the bur's shank (`with_shank`), the grown bounding cylinders used for clearance
+/// (`BoundingCylinders`) and `visit_cutter`, which maps a run-time `CutterSpec` onto them.
 ///
 /// Every cutter is a solid of revolution about its axis (+z of the tool frame), tip at height 0, with a
-/// profile R(h) ≥ 0 for heights h ∈ [0, L] (L = flute length). Only the fluted part is modelled: the shank
-/// above L is not part of the cutter for contact purposes. All five profiles are concave, so each solid is
-/// convex. A cutter is described exactly as a stack of at most two convex *parts*, each one of
+/// profile R(h) ≥ 0 for heights h ∈ [0, H] (H = `length()`: the flute length L, or L plus the exposed
+/// shank when one is added). The solid is a stack of at most three convex *parts*, each one of
 ///   - a frustum: radius r0 at h0 growing linearly to r1 at h1 (a cylinder when r0 = r1), or
 ///   - a toroid: every point within `tube` of the horizontal disc of radius `core` centred on the axis at
 ///     height `hc`, restricted to h ∈ [h0, h1] ⊂ [hc - tube, hc] (a sphere when core = 0);
-/// so R(h) = core + sqrt(tube² − (h − hc)²) on a toroid part. The kernels work part by part, exactly.
+/// so R(h) = core + sqrt(tube² − (h − hc)²) on a toroid part. The five flute profiles are concave, so
+/// the flute is convex; a shank wider than the flute (the FG shank of 1.6 mm over a 1.0 mm flute)
+/// makes the whole bur non-convex, which is why the kernels work part by part, exactly, and take the
+/// earliest (push), highest (drop) or deepest (overlap) of the parts.
 
 #include <algorithm>
 #include <array>
@@ -20,6 +23,7 @@
 #include <string>
 
 #include "toothprep/contact/cutter_spec.hpp"
+#include "toothprep/core/eigen_types.hpp"
 #include "toothprep/core/error.hpp"
 
 namespace toothprep {
@@ -46,12 +50,17 @@ struct CutterPart {
   }
 };
 
-/// A cutter: scalar type, flute length, the radius at any height, the largest radius, and its parts.
+/// At most this many parts per cutter (two for a rounded flute, one for the shank).
+inline constexpr int kMaxCutterParts = 3;
+
+/// A cutter: scalar type, flute length, total length, the radius at any height, the largest radius,
+/// and its parts (in increasing height).
 template <class C>
 concept Cutter = requires(const C& c, typename C::Scalar h) {
   typename C::Scalar;
   requires std::floating_point<typename C::Scalar>;
   { c.flute_length() } -> std::convertible_to<typename C::Scalar>;
+  { c.length() } -> std::convertible_to<typename C::Scalar>;
   { c.max_radius() } -> std::convertible_to<typename C::Scalar>;
   { c.radius_at_height(h) } -> std::convertible_to<typename C::Scalar>;
   { c.parts() } -> std::convertible_to<std::span<const CutterPart<typename C::Scalar>>>;
@@ -61,27 +70,47 @@ namespace detail {
 template <class S>
 struct CutterBase {
   using Scalar = S;
-  std::array<CutterPart<S>, 2> parts_{};
+  std::array<CutterPart<S>, kMaxCutterParts> parts_{};
   int num_parts_ = 0;
-  S flute_ = 0;
+  S flute_ = 0;    ///< flute length
+  S top_ = 0;      ///< top of the highest part
+  S rmax_ = 0;     ///< largest radius of any part
 
+  /// Length of the fluted (cutting) part.
   S flute_length() const { return flute_; }
+  /// Height of the top of the solid above the tip: the flute, or the flute and the shank.
+  S length() const { return top_; }
   std::span<const CutterPart<S>> parts() const { return {parts_.data(), static_cast<std::size_t>(num_parts_)}; }
-  /// Profile radius at height h above the tip; 0 outside [0, L].
+  /// Profile radius at height h above the tip (the largest of the parts holding h); 0 outside [0, length()].
   S radius_at_height(S h) const {
-    if (!(h >= S(0) && h <= flute_)) return S(0);
-    for (int i = 0; i < num_parts_; ++i)
-      if (h <= parts_[static_cast<std::size_t>(i)].h1 || i + 1 == num_parts_) return parts_[static_cast<std::size_t>(i)].radius(h);
-    return S(0);
+    S r = 0;
+    bool in = false;
+    for (int i = 0; i < num_parts_; ++i) {
+      const auto& p = parts_[static_cast<std::size_t>(i)];
+      if (h >= p.h0 && h <= p.h1) {
+        r = in ? std::max(r, p.radius(h)) : p.radius(h);
+        in = true;
+      }
+    }
+    return in ? r : S(0);
   }
-  S max_radius() const { return radius_at_height(flute_); }
+  /// The largest radius of the solid (the shank's when it is wider than the flute).
+  S max_radius() const { return rmax_; }
+  /// True when a part above the flute (a shank) is present.
+  bool has_shank() const { return top_ > flute_; }
   void add_frustum(S h0, S h1, S r0, S r1) {
     if (!(h1 > h0)) return;
-    parts_[static_cast<std::size_t>(num_parts_++)] = CutterPart<S>{CutterPartKind::frustum, h0, h1, r0, r1, 0, 0, 0};
+    push_part(CutterPart<S>{CutterPartKind::frustum, h0, h1, r0, r1, 0, 0, 0});
   }
   void add_toroid(S h0, S h1, S core, S hc, S tube) {
     if (!(h1 > h0)) return;
-    parts_[static_cast<std::size_t>(num_parts_++)] = CutterPart<S>{CutterPartKind::toroid, h0, h1, 0, 0, core, hc, tube};
+    push_part(CutterPart<S>{CutterPartKind::toroid, h0, h1, 0, 0, core, hc, tube});
+  }
+  void push_part(const CutterPart<S>& p) {
+    require(num_parts_ < kMaxCutterParts, "too many parts");
+    parts_[static_cast<std::size_t>(num_parts_++)] = p;
+    top_ = std::max(top_, p.h1);
+    rmax_ = std::max(rmax_, std::max(p.radius(p.h0), p.radius(p.h1)));
   }
   static void require(bool ok, const char* what) {
     if (!ok) throw InputError(std::string("cutter: ") + what);
@@ -156,6 +185,65 @@ struct TaperedBallCutter : detail::CutterBase<S> {
   }
 };
 
+/// `cutter` with the bur's shank added above its flute: a cylinder of radius `shank.radius_mm` from
+/// the top of the flute up `shank.length_mm` (the exposed shank, up to the handpiece head). A shank
+/// of zero length or radius adds nothing. Throws InputError when the cutter already has a shank or
+/// the dimensions are negative or not finite.
+template <Cutter C>
+C with_shank(C cutter, const BurShank& shank) {
+  using S = typename C::Scalar;
+  if (!(shank.radius_mm >= 0) || !(shank.length_mm >= 0) || !std::isfinite(shank.radius_mm) || !std::isfinite(shank.length_mm))
+    throw InputError("cutter: the shank needs a radius and a length >= 0");
+  if (cutter.has_shank()) throw InputError("cutter: the cutter already has a shank");
+  if (shank.radius_mm > 0 && shank.length_mm > 0) {
+    const S L = cutter.flute_length();
+    cutter.add_frustum(L, L + S(shank.length_mm), S(shank.radius_mm), S(shank.radius_mm));
+  }
+  return cutter;
+}
+
+/// The parts of `bur` above its flute (its shank) as a cutter of their own, at their own heights above
+/// the bur's tip: to test the shank alone (e.g. only where a cheaper proof fails). Empty when the bur
+/// has no shank.
+template <class S>
+struct ShankOnly : detail::CutterBase<S> {
+  template <Cutter C>
+    requires std::same_as<typename C::Scalar, S>
+  explicit ShankOnly(const C& bur) {
+    for (const CutterPart<S>& p : bur.parts())
+      if (p.h0 >= bur.flute_length()) this->push_part(p);
+    this->flute_ = this->top_;
+  }
+};
+
+/// A conservative stand-in for "the cutter grown by a distance g" (its Minkowski sum with a ball of
+/// radius g): every part of the cutter becomes its bounding cylinder (the part's largest radius) grown
+/// by g radially and by g below and above its height span (so the stack reaches g below the tip and
+/// g above the top). Place it with its tip at
+/// `tip_for(cl)` = cl − g·z: then a mesh clear of (or just touching) the stack keeps at least g from
+/// the cutter at cl. Cylinders only, so the push, drop and overlap kernels treat it exactly; it is a
+/// `Cutter` whose flute is the whole stack.
+template <class S>
+struct BoundingCylinders : detail::CutterBase<S> {
+  S grow = 0;
+  template <Cutter C>
+    requires std::same_as<typename C::Scalar, S>
+  BoundingCylinders(const C& cutter, S grow_mm) : grow(grow_mm) {
+    this->require(grow_mm >= 0 && std::isfinite(grow_mm), "the clearance must be >= 0");
+    const auto parts = cutter.parts();
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const CutterPart<S>& p = parts[i];
+      // Part i grown by g spans [h0 − g, h1 + g] about the real tip, i.e. [h0, h1 + 2g] above the
+      // stack's tip; neighbouring parts overlap (a shank wider than the flute grows down past its rim).
+      const S r = std::max(p.radius(p.h0), p.radius(p.h1)) + grow_mm;
+      this->add_frustum(p.h0, p.h1 + S(2) * grow_mm, r, r);
+    }
+    this->flute_ = this->top_;
+  }
+  /// Where to put the stack's tip for the cutter at `cl`.
+  Vec3<S> tip_for(const Vec3<S>& cl) const { return Vec3<S>(cl.x(), cl.y(), cl.z() - grow); }
+};
+
 /// Builds the concrete cutter for a run-time spec and calls f(cutter); returns what f returns.
 /// Throws InputError for dimensions out of range (as `parse_cutter_spec` would).
 template <class S = double, class F>
@@ -170,6 +258,12 @@ decltype(auto) visit_cutter(const CutterSpec& spec, F&& f) {
     case CutterKind::taper_round: return f(TaperedBallCutter<S>(rc > 0 ? rc : r, a, L));
   }
   throw InputError("cutter: unknown kind");
+}
+
+/// `visit_cutter` with the bur's shank added (`with_shank`): f receives the whole bur.
+template <class S = double, class F>
+decltype(auto) visit_cutter(const CutterSpec& spec, const BurShank& shank, F&& f) {
+  return visit_cutter<S>(spec, [&](const auto& flute) { return f(with_shank(flute, shank)); });
 }
 
 }  // namespace toothprep

@@ -3,9 +3,10 @@
 /// Drop-cutter: the highest tip height at which a cutter lowered along −z at (x, y) touches the mesh.
 ///
 /// Frame: the tool frame T of the `ContactMesh` (+z = tool axis). For a mesh point q at horizontal
-/// distance ρ from the axis the cutter touches q when its tip is at z = q_z − H(ρ), where H(ρ) is the
-/// lowest height of the cutter profile at radius ρ (ρ ≤ R(L); points farther out are never touched:
-/// only the flute is modelled). z(q) is concave on each triangle, so its maximum is one of
+/// distance ρ from the axis, part i of the cutter touches q when its tip is at z = q_z − H_i(ρ), where
+/// H_i(ρ) is the lowest height of that part at radius ρ (ρ within the part's reach; farther points
+/// are never touched by it). The cutter's contact is the highest over its parts; for one part z(q) is
+/// concave on each triangle, so its maximum is one of
 ///   - facet: the support point of a cutter part on the facet plane (the toroid's support point, a rim
 ///     circle's lowest point towards the facet, or a generator of a cone lying in the plane);
 ///   - edge: the maximum of z along the edge (closed form for cylinders, cones and spheres; golden-section
@@ -19,7 +20,9 @@
 ///     the CC below the axis when the axis lies over the facet; otherwise its edges and vertices give the
 ///     same height;
 ///   - edges parallel to the axis: their upper end decides;
-///   - the flute length limits the radius only (R(L) for tapers); material above the flute is not tested;
+///   - the parts reach radii up to their own R(h); a shank (a part above the flute) touches material
+///     under its lower rim, so the highest contact of any part wins and where the shank decides, the
+///     flute stays above the design;
 ///   - ties: exactly equal height → facet before edge before vertex, then lower face id;
 ///   - nothing under the cutter → std::nullopt.
 ///   - Contact::lambda is 0; Contact::cl = (x, y, tip height).
@@ -180,10 +183,14 @@ inline void drop_face(const C& cutter, const typename ContactMesh<typename C::Sc
   for (int k = 0; k < 2; ++k)
     if ((v[0][k] > rmax && v[1][k] > rmax && v[2][k] > rmax) || (v[0][k] < -rmax && v[1][k] < -rmax && v[2][k] < -rmax)) return;
   const auto parts = cutter.parts();
+  S r_below = 0;   // largest radius of the parts below
   for (std::size_t pi = 0; pi < parts.size(); ++pi) {
     const CutterPart<S>& part = parts[pi];
-    // A cylinder stacked on a lower part is never lower than it at any radius it reaches.
-    if (pi > 0 && part.kind == CutterPartKind::frustum && part.r1 == part.r0) continue;
+    // A cylinder stacked on a lower part no narrower than it is never lower than that part at any
+    // radius it reaches (a shank wider than the flute is not skipped).
+    const bool covered = pi > 0 && part.kind == CutterPartKind::frustum && part.r1 == part.r0 && part.r0 <= r_below;
+    r_below = std::max(r_below, std::max(part.radius(part.h0), part.radius(part.h1)));
+    if (covered) continue;
     if (f.n.squaredNorm() > S(0))
       drop_facet_part(part, v[0], v[1], v[2], f.n, tol, [&](S z, const Vec3<S>& q) { offer(best, -z, ContactType::facet, f.id, q); },
                       best.valid() ? -best.key : -std::numeric_limits<S>::infinity());
@@ -277,7 +284,7 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
   const S eps = std::numeric_limits<S>::epsilon();
   const auto bb = cmesh.tree().bounds();
   const S scale = std::abs(xy.x()) + std::abs(xy.y()) + bb.max().cwiseAbs().maxCoeff() + bb.min().cwiseAbs().maxCoeff() +
-                  cutter.flute_length() + S(1);
+                  cutter.length() + S(1);
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad, reach2 = reach * reach;
   const S inf = std::numeric_limits<S>::infinity();

@@ -4,14 +4,15 @@
 /// verifying that a CL touches without gouging.
 ///
 /// Measure (radial depth): for the cutter with tip at cl (axis +z of the tool frame), a mesh point q at
-/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside the flute iff
-/// tol < h ≤ L and ρ < R(h); its depth is R(h) − ρ. The result is the maximum depth over the mesh, 0 when
+/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside the cutter iff
+/// tol < h ≤ H (H = `length()`: the flute and any shank) and ρ < R(h); its depth is R(h) − ρ. The result is the maximum depth over the mesh, 0 when
 /// nothing is inside (touching gives 0). This is the Euclidean penetration for a cylinder's flank, and
 /// within a factor cos α of it for cones; material lying under a flat tip counts from h > tol.length_mm
 /// on with its radial depth (so a flat tip lowered into a floor reports about its radius: the floor is
 /// well inside, not grazed). Method: per triangle, the cross-section at height h is a segment; the depth
-/// of its nearest point to the axis is concave in h and is maximised by golden-section search
-/// (~1e-15 relative in double); horizontal triangles use the exact point–triangle distance.
+/// of its nearest point to the axis is concave in h within each cutter part and is maximised there by
+/// golden-section search (~1e-15 relative in double); horizontal triangles use the exact
+/// point–triangle distance.
 
 #include <algorithm>
 #include <cmath>
@@ -67,19 +68,24 @@ template <Cutter C>
 inline typename C::Scalar face_overlap_depth(const C& cutter, const std::array<Vec3<typename C::Scalar>, 3>& v,
                                              const Tolerances<typename C::Scalar>& tol) {
   using S = typename C::Scalar;
-  const S L = cutter.flute_length();
   const S zlo = std::min({v[0].z(), v[1].z(), v[2].z()}), zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
-  const S lo = std::max(zlo, tol.length_mm), hi = std::min(zhi, L);
-  if (!(lo <= hi)) return S(0);
-  if (zlo == zhi) {  // horizontal triangle
-    const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
-    return std::max(S(0), cutter.radius_at_height(zlo) - d);
-  }
-  auto depth = [&](S h) { return cutter.radius_at_height(h) - section_distance(v, h); };
-  S best = std::max(depth(lo), depth(hi));
-  if (hi > lo) {
-    const S h = golden_min<S>([&](S x) { return -depth(x); }, lo, hi);
-    best = std::max(best, depth(h));
+  S best = 0;
+  // Part by part: within one part R(h) is concave and the section's distance convex, so the depth is
+  // concave there (a shank wider than the flute makes R jump at the flute's top).
+  for (const CutterPart<S>& part : cutter.parts()) {
+    const S lo = std::max({zlo, tol.length_mm, part.h0}), hi = std::min(zhi, part.h1);
+    if (!(lo <= hi)) continue;
+    if (zlo == zhi) {  // horizontal triangle
+      const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
+      best = std::max(best, part.radius(zlo) - d);
+      continue;
+    }
+    auto depth = [&](S h) { return part.radius(h) - section_distance(v, h); };
+    best = std::max({best, depth(lo), depth(hi)});
+    if (hi > lo) {
+      const S h = golden_min<S>([&](S x) { return -depth(x); }, lo, hi);
+      best = std::max(best, depth(h));
+    }
   }
   return std::max(S(0), best);
 }
@@ -93,7 +99,7 @@ typename C::Scalar cutter_overlap_depth(const C& cutter, const ContactMesh<typen
                                         const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
   const S R = cutter.max_radius();
-  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z()), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.flute_length()));
+  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z()), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.length()));
   S best = 0;
   cmesh.tree().visit_box(box, [&](int f) {
     const auto& fc = cmesh.faces()[static_cast<std::size_t>(cmesh.position_of(f))];

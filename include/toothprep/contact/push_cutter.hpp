@@ -3,7 +3,9 @@
 /// Push-cutter: the earliest contact of a cutter moved horizontally from p1 to p2 with its tip at z0.
 ///
 /// Frame: the tool frame T of the `ContactMesh` (+z = tool axis). The cutter occupies heights
-/// [z0, z0 + L] (L = flute length); only the part of each triangle inside that span counts.
+/// [z0, z0 + H] (H = `length()`: the flute, and the shank when the cutter has one); only the part of
+/// each triangle inside that span counts. The earliest contact of any part wins, so where the shank
+/// reaches a wall first the push stops there and the flute stays off it.
 ///
 /// Method (exact, per convex cutter part, see cutters.hpp). In the query frame (u along the push,
 /// w across it, h = z − z0 above the tip) a mesh point q is first reached when the cutter has travelled
@@ -397,7 +399,7 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
   const S scale = std::abs(q.p1.x()) + std::abs(q.p1.y()) + std::abs(q.z0) + fr.len + cutter.max_radius() + S(1);
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad;
-  const S zlo = q.z0 - pad, zhi = q.z0 + cutter.flute_length() + pad;
+  const S zlo = q.z0 - pad, zhi = q.z0 + cutter.length() + pad;
   const S inf = std::numeric_limits<S>::infinity();
   // Node bound in the query frame (u along the push, w across it): every point q of a node is first
   // reached at s(q) = u_q − sqrt(R(h)² − w_q²) ≥ u_min − sqrt(R² − w_near²), R the largest radius. The
