@@ -234,6 +234,9 @@ TYPED_TEST(DropTyped, TheShankLandsOnABlockBesideTheFlute) {
   ASSERT_TRUE(b);
   EXPECT_NEAR(b->cl.z(), S(-1), e);
   expect_same_drop(b, drop_cutter_brute_force(bur, cm, Vec2<S>(0, 0)), "shank block");
+  // There the block only touches the shank's lower face; 0.01 lower it is 0.8 − 0.6 = 0.2 inside.
+  EXPECT_NEAR(cutter_overlap_depth(bur, cm, b->cl), S(0), e);
+  EXPECT_NEAR(cutter_overlap_depth(bur, cm, Vec3<S>(0, 0, S(-1.01))), S(0.2), 10 * e);
 }
 
 TYPED_TEST(DropTyped, ShankedBurTreeEqualsBruteForceAndTouches) {

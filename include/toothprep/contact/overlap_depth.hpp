@@ -4,10 +4,13 @@
 /// verifying that a CL touches without gouging.
 ///
 /// Measure (radial depth): for the cutter with tip at cl (axis +z of the tool frame), a mesh point q at
-/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside the cutter iff
-/// tol < h ≤ H (H = `length()`: the flute and any shank) and ρ < R(h); its depth is R(h) − ρ. The result is the maximum depth over the mesh, 0 when
-/// nothing is inside (touching gives 0). This is the Euclidean penetration for a cylinder's flank, and
-/// within a factor cos α of it for cones; material lying under a flat tip counts from h > tol.length_mm
+/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside a cutter
+/// part spanning [h0, h1] iff h0 + tol < h ≤ h1 and ρ < R(h); its depth is R(h) − ρ. The cutter's
+/// parts reach up to H = `length()` (the flute and any shank). The result is the maximum depth over
+/// the mesh, 0 when nothing is inside (touching gives 0: material level with the flat tip, or with
+/// the lower face of a shank wider than the flute, only touches). This is the Euclidean penetration
+/// for a cylinder's flank, and within a factor cos α of it for cones; material lying under a flat tip
+/// counts from h > tol.length_mm
 /// on with its radial depth (so a flat tip lowered into a floor reports about its radius: the floor is
 /// well inside, not grazed). Method: per triangle, the cross-section at height h is a segment; the depth
 /// of its nearest point to the axis is concave in h within each cutter part and is maximised there by
@@ -73,7 +76,9 @@ inline typename C::Scalar face_overlap_depth(const C& cutter, const std::array<V
   // Part by part: within one part R(h) is concave and the section's distance convex, so the depth is
   // concave there (a shank wider than the flute makes R jump at the flute's top).
   for (const CutterPart<S>& part : cutter.parts()) {
-    const S lo = std::max({zlo, tol.length_mm, part.h0}), hi = std::min(zhi, part.h1);
+    // Material level with a part's lower face (the flat tip, the shank's face over a thinner flute)
+    // touches it; it is inside from tol above on.
+    const S lo = std::max(zlo, part.h0 + tol.length_mm), hi = std::min(zhi, part.h1);
     if (!(lo <= hi)) continue;
     if (zlo == zhi) {  // horizontal triangle
       const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
