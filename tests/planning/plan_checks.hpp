@@ -1,10 +1,11 @@
 #pragma once
 // Invariant checks of a full plan, shared by the planner tests. Each check states the geometry:
 // - every contact CL touches the design (drop or a short push from it finds the design within
-//   1e-6 mm) and the design reaches nowhere into the cutter there (overlap ≤ 1e-6 mm);
+//   1e-6 mm) and the design reaches nowhere into the bur (flute and shank) there (overlap ≤ 1e-6 mm);
 // - no point of the precise stages or the pre-finishing overlaps the design by more than the chordal
 //   tolerance of interpolation unless it is a recorded protection point (whose depth matches);
-// - the first layer is exactly r inside the finishing line (XY), every layer inside the one beneath;
+// - the first layer is exactly r inside the finishing line (XY) where no obstacle pulled it in (at
+//   least r inside everywhere), every layer inside the one beneath;
 // - consecutive points are at most the step apart; total time = Σ length / feed;
 // - below the top of the unprepared tooth, the cutter never leaves the finishing-line footprint.
 
@@ -66,7 +67,7 @@ void check_plan(const PlanResult<double>& res, const M& prepared_S, const MatX3<
     EXPECT_GT(p.penetration_mm, 0.0);
     prot[p.index] = p.penetration_mm;
   }
-  visit_cutter(opt.cutter, [&](const auto& cutter) {
+  visit_cutter(opt.cutter, opt.shank, [&](const auto& cutter) {
     // Contact CLs touch, and nothing overlaps beyond the chordal tolerance except protection points.
     std::size_t contacts = 0;
     for (const auto& q : tp.points) contacts += q.contact;
@@ -97,9 +98,10 @@ void check_plan(const PlanResult<double>& res, const M& prepared_S, const MatX3<
       if (!touch) {
         const Eigen::Vector2d xy = q.p_T.head<2>();
         const Eigen::Vector2d dir = xy.norm() > 1e-9 ? Eigen::Vector2d(-xy.normalized()) : Eigen::Vector2d(1, 0);
-        const double len = 0.01;
-        const auto c = push_cutter(cutter, cm, xy, Eigen::Vector2d(xy + len * dir), q.p_T.z());
-        touch = c && c->lambda * len <= co.touch_tol_mm;
+        // From just outside (a point "touching within the tolerance" sits up to 1e-6 mm inside).
+        const double back = 1e-5, len = 0.01 + back;
+        const auto c = push_cutter(cutter, cm, Eigen::Vector2d(xy - back * dir), Eigen::Vector2d(xy + 0.01 * dir), q.p_T.z());
+        touch = c && c->lambda * len <= back + co.touch_tol_mm;
       }
       if (!touch && bad_touch++ < 5)
         ADD_FAILURE() << what << ": contact point " << i << " (" << to_string(q.segment) << ", layer " << q.layer << ") at "
@@ -117,7 +119,8 @@ void check_plan(const PlanResult<double>& res, const M& prepared_S, const MatX3<
   double worst_first = 0;
   for (int j = 0; j < N; ++j) {
     const Eigen::Vector2d q = ax.points.row(j).head<2>().transpose();
-    worst_first = std::max(worst_first, std::abs(dist_xy_polygon(fl_T, q) - r));
+    const double d = dist_xy_polygon(fl_T, q) - r;
+    worst_first = std::max(worst_first, ax.pulled[std::size_t(j)] ? std::max(0.0, -d) : std::abs(d));
     EXPECT_TRUE(inside_xy_polygon(fl_T, q)) << what << ": first-layer ray " << j << " outside the finishing line";
   }
   EXPECT_LE(worst_first, co.first_layer_tol_mm) << what << ": first layer not r inside the finishing line";

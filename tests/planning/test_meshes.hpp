@@ -2,6 +2,7 @@
 // Synthetic prepared teeth for the planning tests: surfaces of revolution (optionally stretched into
 // an ellipse) with a shoulder, a tapered axial wall and an occlusal table, open at the finishing line.
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -51,6 +52,21 @@ inline std::vector<std::array<double, 2>> molar_profile() {
   p.push_back({2.2, 4.4});
   for (int i = 1; i <= 10; ++i) p.push_back({2.2 * (1 - i / 10.0), 4.4 - 0.2 * i / 10.0});
   return p;
+}
+
+/// A closed axis-aligned box from `lo` to `hi`, faces wound outward.
+inline TriMesh<double> box(std::array<double, 3> lo, std::array<double, 3> hi) {
+  TriMesh<double> m;
+  m.V.resize(8, 3);
+  for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1 ? hi[0] : lo[0]), (i & 2 ? hi[1] : lo[1]), (i & 4 ? hi[2] : lo[2]);
+  m.F.resize(12, 3);
+  m.F << 0, 2, 1, 1, 2, 3,   // z = lo
+      4, 5, 6, 5, 7, 6,      // z = hi
+      0, 1, 4, 1, 5, 4,      // y = lo
+      2, 6, 3, 3, 6, 7,      // y = hi
+      0, 4, 2, 2, 4, 6,      // x = lo
+      1, 3, 5, 3, 7, 5;      // x = hi
+  return m;
 }
 
 }  // namespace toothprep::test

@@ -30,7 +30,7 @@ Toolpath<double> sample_path() {
     tp.points.push_back(q);
   }
   assign_feeds(tp, FeedOptions<double>{});
-  tp.protection_points = {{3, 0.0125}, {9, 1e-7}};
+  tp.protection_points = {{3, 0.0125, ProtectionCause::neighbour}, {9, 1e-7, ProtectionCause::footprint}};
   return tp;
 }
 
@@ -63,10 +63,12 @@ TEST(ToolpathJson, RoundTripIsExact) {
   ASSERT_EQ(back.protection_points.size(), 2u);
   EXPECT_EQ(back.protection_points[1].index, 9u);
   EXPECT_EQ(back.protection_points[1].penetration_mm, 1e-7);
+  EXPECT_EQ(back.protection_points[0].cause, ProtectionCause::neighbour);
+  EXPECT_EQ(back.protection_points[1].cause, ProtectionCause::footprint);
   // The document carries its schema tag, version, units, frame and stage summaries.
   const auto j = toolpath_to_json(tp);
   EXPECT_EQ(j["format"], "toothprep.toolpath");
-  EXPECT_EQ(j["version"], 1);
+  EXPECT_EQ(j["version"], 2);
   EXPECT_EQ(j["units"]["length"], "mm");
   EXPECT_EQ(j["frame"], "tooth");
   EXPECT_EQ(j["stages"].size(), 7u);
@@ -106,6 +108,9 @@ TEST(ToolpathJson, MalformedDocumentsNameTheFileAndTheProblem) {
   j["protection_points"][0]["index"] = 1000;
   expect_io_error(j, "protection_points[0]");
   j = good;
+  j["protection_points"][1]["cause"] = "bad luck";
+  expect_io_error(j, "protection_points[1]: cause");
+  j = good;
   j["X_ST"][0][0] = 2.0;
   expect_io_error(j, "X_ST");
   j = good;
@@ -123,6 +128,17 @@ TEST(ToolpathJson, MalformedDocumentsNameTheFileAndTheProblem) {
   }
   std::remove(path.c_str());
   EXPECT_THROW((void)read_toolpath_json(temp_path("does_not_exist.json")), IoError);
+}
+
+// A version-1 document (protection points without a cause) reads with cause "footprint".
+TEST(ToolpathJson, VersionOneReadsWithFootprintCauses) {
+  auto j = toolpath_to_json(sample_path());
+  j["version"] = 1;
+  for (auto& p : j["protection_points"]) p.erase("cause");
+  const auto back = toolpath_from_json(j, "v1.json");
+  ASSERT_EQ(back.protection_points.size(), 2u);
+  EXPECT_EQ(back.protection_points[0].cause, ProtectionCause::footprint);
+  EXPECT_EQ(back.protection_points[0].penetration_mm, 0.0125);
 }
 
 TEST(ToolpathCsv, ExactHeaderScanFrameColumnsAndReadBack) {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <optional>
 #include <string>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "toothprep/planning/detail/polar.hpp"
 #include "toothprep/planning/radial_layers.hpp"
 #include "toothprep/planning/spiral.hpp"
+#include "toothprep/planning/toolpath.hpp"
 
 namespace toothprep {
 
@@ -35,6 +37,7 @@ struct PlannedPoint {
   int layer = -1;
   bool contact = false;           ///< the cutter touches the design here (drop or push contact)
   S penetration_mm = 0;           ///< > 0: a protection point
+  ProtectionCause cause = ProtectionCause::footprint;   ///< why it cuts into the design (protection points)
 };
 
 template <class S>
@@ -47,6 +50,7 @@ struct OcclusalPlan {
   S max_step_over_mm = 0;
   int missed_drops = 0;                      ///< guide points with nothing under the cutter (skipped)
   int clamped_points = 0;                    ///< guide points pulled inside the first layer
+  int settled_points = 0;                    ///< points `settle` moved (kept clear of the obstacles)
 };
 
 /// Plans the transition and occlusal stages. `top_axial` is the uppermost axial layer (#rays×3, one
@@ -56,9 +60,13 @@ struct OcclusalPlan {
 /// m/(M+1) between the top axial point and the loop on each ray (XY), dropped onto the design; the
 /// layers are joined by spirals, the last turn ending on the guide's first point. Guide points
 /// outside the first layer are pulled back onto it along their ray (and re-dropped).
-template <class S, class Drop>
+/// `settle(p)` (thread-safe) is given every dropped point and returns where it goes instead (p
+/// itself, or a point moved so the bur keeps the clearance from the obstacles, re-dropped), or
+/// nullopt when there is no such point: then the plan fails with a reason naming it.
+template <class S, class Drop, class Settle>
+  requires std::invocable<Settle&, const Vec3<S>&>
 OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, const MatX3<S>& oa_loop_T, Drop&& drop,
-                              const OcclusalOptions<S>& opt = {}) {
+                              Settle&& settle, const OcclusalOptions<S>& opt = {}) {
   OcclusalPlan<S> out;
   const int N = int(rs.size());
   if (top_axial.rows() != N) {
@@ -101,15 +109,22 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
   // Occlusal: drop every guide point (in parallel chunks, order kept).
   const std::size_t G = guide.points.size();
   std::vector<PlannedPoint<S>> occ(G);
-  std::vector<char> keep(G, 0), clamped(G, 0);
+  std::vector<char> keep(G, 0), clamped(G, 0), moved(G, 0), stuck(G, 0);
   auto work = [&](std::size_t a, std::size_t b) {
     for (std::size_t i = a; i < b; ++i) {
       Vec2<S> xy = guide.points[i].xy;
       clamped[i] = clamp_xy(xy) ? 1 : 0;
       const auto z = drop(xy);
       if (!z) continue;
+      const Vec3<S> p(xy.x(), xy.y(), *z);
+      const std::optional<Vec3<S>> q = settle(p);
+      if (!q) {
+        stuck[i] = 1;
+        continue;
+      }
+      moved[i] = *q != p;
       keep[i] = 1;
-      occ[i] = PlannedPoint<S>{Vec3<S>(xy.x(), xy.y(), *z), guide.points[i].ring, true, S(0)};
+      occ[i] = PlannedPoint<S>{*q, guide.points[i].ring, true, S(0)};
     }
   };
   const int T = std::max(1, std::min<int>(opt.threads, int(G / 64) + 1));
@@ -121,7 +136,14 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
     for (auto& th : pool) th.join();
   }
   for (std::size_t i = 0; i < G; ++i) {
+    if (stuck[i]) {
+      const auto& g = guide.points[i].xy;
+      out.reason = "occlusal: no position near (" + std::to_string(double(g.x())) + ", " + std::to_string(double(g.y())) +
+                   ") keeps the bur clear of the obstacles";
+      return out;
+    }
     out.clamped_points += clamped[i];
+    out.settled_points += moved[i];
     if (keep[i]) out.occlusal.push_back(occ[i]);
     else ++out.missed_drops;
   }
@@ -142,6 +164,7 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
   const int M = std::max(0, opt.transition_layers);
   const int turns = M + 1;
   std::vector<PlannedPoint<S>> tr(std::size_t(turns) * std::size_t(N));
+  std::vector<char> tstuck(tr.size(), 0), tmoved(tr.size(), 0);
   auto twork = [&](int a, int b) {
     for (int idx = a; idx < b; ++idx) {
       const int m = idx / N, j = idx % N;
@@ -153,7 +176,14 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
       const Vec2<S> xy = A[std::size_t(j)] + t * (B[std::size_t(j)] - A[std::size_t(j)]);
       const auto z = drop(xy);
       const S zb = top_axial(j, 2);
-      tr[std::size_t(idx)] = PlannedPoint<S>{Vec3<S>(xy.x(), xy.y(), z ? *z : zb), m, bool(z), S(0)};
+      const Vec3<S> p(xy.x(), xy.y(), z ? *z : zb);
+      const std::optional<Vec3<S>> q = settle(p);
+      if (!q) {
+        tstuck[std::size_t(idx)] = 1;
+        continue;
+      }
+      tmoved[std::size_t(idx)] = *q != p;
+      tr[std::size_t(idx)] = PlannedPoint<S>{*q, m, bool(z), S(0)};
     }
   };
   const int TT = std::max(1, std::min<int>(opt.threads, turns * N / 64 + 1));
@@ -164,9 +194,23 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
     for (int t = 0; t < TT; ++t) pool.emplace_back(twork, turns * N * t / TT, turns * N * (t + 1) / TT);
     for (auto& th : pool) th.join();
   }
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    if (tstuck[i]) {
+      out.reason = "transition: no position on ray " + std::to_string(i % std::size_t(N)) + " keeps the bur clear of the obstacles";
+      return out;
+    }
+    out.settled_points += tmoved[i];
+  }
   out.transition.assign(tr.begin() + 1, tr.end());   // the first is the axial top's start point
   out.ok = true;
   return out;
+}
+
+/// `plan_occlusal` without obstacles (every dropped point stays where it is).
+template <class S, class Drop>
+OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, const MatX3<S>& oa_loop_T, Drop&& drop,
+                              const OcclusalOptions<S>& opt = {}) {
+  return plan_occlusal(rs, top_axial, oa_loop_T, drop, [](const Vec3<S>& p) { return std::optional<Vec3<S>>(p); }, opt);
 }
 
 }  // namespace toothprep

@@ -59,6 +59,8 @@ struct PrefinishingPlan {
   std::vector<std::vector<PlannedPoint<S>>> runs;
   int layers = 0;                    ///< lifts
   int protection_points = 0;
+  int pulled_points = 0;             ///< points the obstacle limit moved inward
+  bool blocked = false;              ///< some point has no position clear of the obstacles (reason says where)
 };
 
 namespace planning::detail {
@@ -110,10 +112,14 @@ S depth_on_ray(const RaySet<S>& rs, int j, S rho, S z, S r_out, Push& push, Over
 /// no stock above the finishing line.
 /// `clear(cl)` (optional) returns true only when the design certainly lies nowhere inside the cutter
 /// at cl (e.g. from a conservative envelope); such points need no query at all.
-template <class S, class Push, class Overlap, class Clear>
-  requires std::predicate<Clear&, const Vec3<S>&>
+/// `limit(dir, ρ, z)` (optional, thread-safe) bounds every point by the obstacles as in
+/// `plan_axial_layers`: a point it moves inward keeps its height and ray, and is a protection point
+/// with cause `neighbour` where the design then reaches into the cutter; where it finds no position
+/// the plan is `blocked` (not ok, with the reason).
+template <class S, class Push, class Overlap, class Clear, class Limit>
+  requires std::predicate<Clear&, const Vec3<S>&> && std::invocable<Limit&, const Vec2<S>&, S, S>
 PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S stock_top_z, S r_out, Push&& push,
-                                      Overlap&& overlap, Clear&& clear, const PrefinishingOptions<S>& opt = {}) {
+                                      Overlap&& overlap, Clear&& clear, Limit&& limit, const PrefinishingOptions<S>& opt = {}) {
   PrefinishingPlan<S> out;
   const int N = int(rs.size());
   if (N < 3) {
@@ -218,28 +224,60 @@ PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S st
       }
     }
   }
+  std::string blocked_at;
   for (auto& run : pending) {
     std::vector<PlannedPoint<S>> done(run.size());
+    std::vector<char> stuck(run.size(), 0), moved(run.size(), 0);
     planning::detail::run_parallel(int(run.size()), opt.threads, [&](int a, int b) {
       for (int i = a; i < b; ++i) {
         const Pending& q = run[std::size_t(i)];
         PlannedPoint<S>& d = done[std::size_t(i)];
-        const Vec2<S> xy = c + q.rho * dir(q.ray);
+        S rho = q.rho;
+        const std::optional<S> lim = limit(dir(q.ray), q.rho, q.z);
+        if (!lim) stuck[std::size_t(i)] = 1;
+        else if (*lim < rho) {
+          rho = *lim;
+          moved[std::size_t(i)] = 1;
+        }
+        const Vec2<S> xy = c + rho * dir(q.ray);
         d.p = Vec3<S>(xy.x(), xy.y(), q.z);
         d.layer = q.layer;
         const S pen = clear(d.p) ? S(0)
-                      : q.pushed ? planning::detail::depth_given_contact(q.rho_c, q.rho, d.p, overlap)
-                                 : planning::detail::depth_on_ray(rs, q.ray, q.rho, q.z, r_out, push, overlap);
-        if (pen > opt.protection_tolerance_mm) d.penetration_mm = pen;
+                      : q.pushed ? planning::detail::depth_given_contact(q.rho_c, rho, d.p, overlap)
+                                 : planning::detail::depth_on_ray(rs, q.ray, rho, q.z, r_out, push, overlap);
+        if (pen > opt.protection_tolerance_mm) {
+          d.penetration_mm = pen;
+          d.cause = moved[std::size_t(i)] ? ProtectionCause::neighbour : ProtectionCause::footprint;
+        }
       }
     });
+    for (std::size_t i = 0; i < run.size(); ++i) {
+      out.pulled_points += moved[i];
+      if (stuck[i] && blocked_at.empty())
+        blocked_at = "pre-finishing: no position on ray " + std::to_string(run[i].ray) + " at height " + std::to_string(double(run[i].z)) +
+                     " mm keeps the bur clear of the obstacles";
+    }
     out.runs.push_back(std::move(done));
   }
   for (const auto& run : out.runs)
     for (const auto& q : run) out.protection_points += q.penetration_mm > 0;
   out.ok = !out.runs.empty();
   if (!out.ok) out.reason = "pre-finishing: no rays in any sector";
+  if (!blocked_at.empty()) {
+    out.ok = false;
+    out.blocked = true;
+    out.reason = blocked_at;
+  }
   return out;
+}
+
+/// `plan_prefinishing` without obstacles.
+template <class S, class Push, class Overlap, class Clear>
+  requires std::predicate<Clear&, const Vec3<S>&>
+PrefinishingPlan<S> plan_prefinishing(ToothKind tooth, const RaySet<S>& rs, S stock_top_z, S r_out, Push&& push,
+                                      Overlap&& overlap, Clear&& clear, const PrefinishingOptions<S>& opt = {}) {
+  return plan_prefinishing(tooth, rs, stock_top_z, r_out, push, overlap, clear,
+                           [](const Vec2<S>&, S rho, S) { return std::optional<S>(rho); }, opt);
 }
 
 /// `plan_prefinishing` without a clearance proof (every point is settled by its push).

@@ -14,6 +14,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <concepts>
+#include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <thread>
@@ -23,6 +26,7 @@
 #include "toothprep/core/error.hpp"
 #include "toothprep/planning/detail/polar.hpp"
 #include "toothprep/planning/offset.hpp"
+#include "toothprep/planning/toolpath.hpp"
 
 namespace toothprep {
 
@@ -33,7 +37,9 @@ struct RaySetOptions {
   int min_directions = 360;        ///< at least this many uniform directions (auto mode)
   int max_directions = 20000;      ///< give up refining beyond this (reported in `max_fl_spacing_mm`)
   Vec2<S> centre = Vec2<S>::Zero();   ///< pole of the rays, tooth frame XY
-  S start_angle_rad = S(0);        ///< angle of ray 0
+  /// Angle of ray 0, where the axial spiral and the posterior pre-finishing start and end: +y, the
+  /// outward side, where there is no neighbour to protect (so the links to and from them stay clear).
+  S start_angle_rad = S(std::numbers::pi / 2);
   OffsetOptions<S> offset = {};    ///< Clipper offset of the first layer
 };
 
@@ -171,6 +177,7 @@ struct AxialLayerOptions {
   S protection_tolerance_mm = S(1e-6);  ///< clamps shorter than this are not protection points
   int threads = 1;                 ///< worker threads over the rays (the push functor must be thread-safe)
   S max_step_mm = S(0.05);         ///< rows further apart than this are refined (see AxialLayers::extra)
+  long long max_points = 0;        ///< > 0: stop (ok = false) once the layers hold more points than this
 };
 
 /// The axial layers as a grid of blocks × rays. Block 0 is the first layer (the finishing line
@@ -186,6 +193,8 @@ struct AxialLayers {
   MatX3<S> points;                  ///< (K+2)·rays × 3, row b·rays + j
   std::vector<S> penetration_mm;    ///< per row: > 0 where the clamp moved the cutter into the design (overlap depth)
   std::vector<char> contact;        ///< per row: 1 where the point is the push-cutter contact
+  std::vector<char> cause;          ///< per row: the ProtectionCause where penetration_mm > 0
+  std::vector<char> pulled;         ///< per row: 1 where the obstacle limit moved the point inward
   std::vector<S> z_top;             ///< per ray: the top height used
   /// Refinement points after each row (row R is followed by extra[R], then row R+1; the row after
   /// the last is row (K+1)·rays again, closing the top layer): inserted where consecutive rows are
@@ -198,9 +207,14 @@ struct AxialLayers {
     S angle = 0;
     bool contact = false;
     S penetration_mm = 0;
+    ProtectionCause cause = ProtectionCause::footprint;
+    bool pulled = false;   ///< moved inward by the obstacle limit
   };
   std::vector<std::vector<Extra>> extra;
+  bool ok = true;                   ///< false: no clear position for some point, or too many points
+  std::string reason;
   int missed_contacts = 0;          ///< pushes that found no design (point kept at the layer beneath)
+  int pulled_points = 0;            ///< points the obstacle limit moved inward
   int protection_points = 0;
   S max_penetration_mm = 0;
   S max_height_step_mm = 0;         ///< realised largest height step between turns
@@ -255,10 +269,17 @@ void run_parallel(int n, int threads, F&& f) {
 }  // namespace planning::detail
 
 /// `drop(xy)` (optional tip height of the cutter lowered onto the design at xy) places the first
-/// layer's refinement points on the shoulder.
-template <class S, class Push, class Overlap, class Drop>
+/// layer's refinement points on the shoulder. `limit(dir, ρ, z)` (thread-safe) bounds every point by
+/// the obstacles around the tooth: it returns the largest ρ' ≤ ρ at which the cutter on the ray from
+/// the centre along `dir` at tip height z keeps the clearance from them (ρ itself where nothing is
+/// near), or nullopt when no point of the ray does; a point it moves inward is a protection point
+/// with cause `neighbour` where the design then reaches into the cutter. The first layer goes through
+/// it too, and every layer stays inside the (limited) layer beneath. Where `limit` finds no position,
+/// `ok` is false with the reason.
+template <class S, class Push, class Overlap, class Drop, class Limit>
+  requires std::invocable<Limit&, const Vec2<S>&, S, S>
 AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_top, S r_out, Push&& push, Overlap&& overlap,
-                                 Drop&& drop, const AxialLayerOptions<S>& opt = {},
+                                 Drop&& drop, Limit&& limit, const AxialLayerOptions<S>& opt = {},
                                  const std::vector<S>* first_layer_z = nullptr) {
   const int N = int(rs.size());
   if (N < 3 || z_top.size() != rs.size()) throw InputError("plan_axial_layers: z_top must hold one height per ray");
@@ -279,10 +300,57 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
   L.points.resize(rows, 3);
   L.penetration_mm.assign(std::size_t(rows), S(0));
   L.contact.assign(std::size_t(rows), 0);
-  for (int j = 0; j < N; ++j) {
-    L.points.row(j) = rs.first_layer.row(j);
-    if (first_layer_z) L.points(j, 2) = (*first_layer_z)[std::size_t(j)];
-  }
+  L.cause.assign(std::size_t(rows), char(ProtectionCause::footprint));
+  L.pulled.assign(std::size_t(rows), 0);
+  const S ptol = opt.protection_tolerance_mm;
+  // The smallest row id (grid rows, then refinement points after row q as rows + q) where `limit`
+  // found no position; kNone = none. A minimum, so the same for any thread count.
+  constexpr long long kNone = std::numeric_limits<long long>::max();
+  std::atomic<long long> stuck{kNone};
+  std::atomic<int> pulled{0};
+  auto note_stuck = [&](long long row) {
+    long long cur = stuck.load();
+    while (row < cur && !stuck.compare_exchange_weak(cur, row)) {
+    }
+  };
+  // Applies `limit` to the point at radius rho on direction d, height z. Returns the radius kept;
+  // sets `was_pulled`.
+  auto bounded = [&](const Vec2<S>& d, S rho, S z, long long row, bool& was_pulled) -> S {
+    was_pulled = false;
+    const std::optional<S> lim = limit(d, rho, z);
+    if (!lim) {
+      note_stuck(row);
+      return rho;
+    }
+    if (*lim < rho) {
+      was_pulled = true;
+      return *lim;
+    }
+    return rho;
+  };
+  // Block 0: the first layer, limited by the obstacles (measured where it moves into the design).
+  std::vector<S> rho0(static_cast<std::size_t>(N));
+  planning::detail::run_parallel(N, opt.threads, [&](int j0, int j1) {
+    for (int j = j0; j < j1; ++j) {
+      const auto js = std::size_t(j);
+      const Vec2<S> d = rs.dir(js);
+      const S z = base(j);
+      bool moved = false;
+      const S rho = bounded(d, rs.rho_first[js], z, j, moved);
+      rho0[js] = rho;
+      const Vec2<S> xy = rs.centre + rho * d;
+      L.points.row(j) << xy.x(), xy.y(), z;
+      if (moved) {
+        pulled.fetch_add(1, std::memory_order_relaxed);
+        L.pulled[js] = 1;
+        const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
+        if (pen > ptol) {
+          L.penetration_mm[js] = pen;
+          L.cause[js] = char(ProtectionCause::neighbour);
+        }
+      }
+    }
+  });
   std::atomic<int> missed{0};
   auto work = [&](int j0, int j1) {
     int miss = 0;
@@ -292,27 +360,43 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
       const Vec2<S> from = rs.centre + r_out * d;
       const S zfl = base(j);
       const S ztop = std::max(z_top[js], zfl);
-      S rho_beneath = rs.rho_first[js];
+      S rho_beneath = rho0[js];
       for (int b = 1; b <= K + 1; ++b) {
         const S u = b <= K ? S(b - 1) + S(j) / S(N) : S(K);
         const S z = zfl + u / S(K) * (ztop - zfl);
         const auto lam = push(from, rs.centre, z);
         S rho = rho_beneath;
         const Eigen::Index row = Eigen::Index(b) * N + j;
+        bool clamped = false;
+        std::optional<S> rho_c;
         if (lam) {
-          const S rho_c = r_out * (S(1) - *lam);
-          if (rho_c <= rho_beneath) {
-            rho = rho_c;
+          rho_c = r_out * (S(1) - *lam);
+          if (*rho_c <= rho_beneath) {
+            rho = *rho_c;
             L.contact[std::size_t(row)] = 1;
-          } else if (rho_c - rho_beneath > opt.protection_tolerance_mm) {
-            const Vec2<S> xy = rs.centre + rho_beneath * d;
-            const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
-            if (pen > opt.protection_tolerance_mm) L.penetration_mm[std::size_t(row)] = pen;
+          } else if (*rho_c - rho_beneath > ptol) {
+            clamped = true;
           } else {
             L.contact[std::size_t(row)] = 1;   // touching within the tolerance
           }
         } else {
           ++miss;
+        }
+        bool moved = false;
+        rho = bounded(d, rho, z, row, moved);
+        if (moved) {
+          L.contact[std::size_t(row)] = 0;
+          L.pulled[std::size_t(row)] = 1;
+          pulled.fetch_add(1, std::memory_order_relaxed);
+        }
+        // The design reaches into the cutter only where the push touched it further out.
+        if ((clamped || moved) && rho_c && *rho_c - rho > ptol) {
+          const Vec2<S> xy = rs.centre + rho * d;
+          const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
+          if (pen > ptol) {
+            L.penetration_mm[std::size_t(row)] = pen;
+            L.cause[std::size_t(row)] = char(moved ? ProtectionCause::neighbour : ProtectionCause::footprint);
+          }
         }
         const Vec2<S> xy = rs.centre + rho * d;
         L.points.row(row) << xy.x(), xy.y(), z;
@@ -341,6 +425,7 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
     return double(rs.angle[j]) + (next && j == 0 ? planning::detail::kTwoPi : 0.0);
   };
   std::atomic<int> missed2{0};
+  std::atomic<long long> extras{0};
   for (int b = 0; b <= K + 1; ++b) {
     planning::detail::run_parallel(N, opt.threads, [&](int j0, int j1) {
       int miss = 0;
@@ -371,45 +456,97 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
           const double th = ta + f * (tb - ta);
           e.angle = S(th);
           const Eigen::Vector2d d(std::cos(th), std::sin(th));
+          const Vec2<S> dd = d.template cast<S>();
           const S z = A.z() + S(f) * (B.z() - A.z());
+          // Rows of refinement points are numbered after the grid's for the "first failure" report.
+          const long long row_id = static_cast<long long>(rows) + static_cast<long long>(q);
           if (b == 0) {
+            // On the shoulder: dropped onto it, unless the obstacles pulled a row it lies between
+            // inward (into the wall, where a drop would land on the wall's top): then at the rows' height.
             const Vec2<S> xy = A.template head<2>() + S(f) * (B.template head<2>() - A.template head<2>());
-            const auto zd = drop(xy);
-            e.p = Vec3<S>(xy.x(), xy.y(), zd ? *zd : z);
-            e.contact = bool(zd);
+            const bool rows_pulled = L.pulled[q] || L.pulled[q + 1];
+            const auto zd = rows_pulled ? std::optional<S>() : std::optional<S>(drop(xy));
+            const S ze = zd ? *zd : z;
+            const Vec2<S> v = xy - rs.centre;
+            const S rho_e = v.norm();
+            bool moved = false;
+            const S rho = rho_e > S(0) ? bounded(Vec2<S>(v / rho_e), rho_e, ze, row_id, moved) : rho_e;
+            const Vec2<S> xy2 = moved ? Vec2<S>(rs.centre + rho * (v / rho_e)) : xy;
+            e.p = Vec3<S>(xy2.x(), xy2.y(), ze);
+            e.contact = bool(zd) && !moved;
+            e.pulled = moved || rows_pulled;
+            if (moved) pulled.fetch_add(1, std::memory_order_relaxed);
+            if (moved || rows_pulled) {   // between pulled rows the chord may lie in the wall too
+              const S pen = overlap(e.p);
+              if (pen > ptol) {
+                e.penetration_mm = pen;
+                e.cause = ProtectionCause::neighbour;
+              }
+            }
           } else {
             const auto rb = planning::detail::ray_open_polyline(beneath, c, th);
             const double rho_b = rb ? *rb
                                     : (1 - f) * (A.template head<2>().template cast<double>() - c).norm() +
                                           f * (B.template head<2>().template cast<double>() - c).norm();
-            const Vec2<S> dd = d.template cast<S>();
             const auto lam = push(Vec2<S>(rs.centre + r_out * dd), rs.centre, z);
             double rho = rho_b;
+            bool clamped = false;
+            std::optional<S> rho_c;
             if (lam) {
-              const double rho_c = double(r_out * (S(1) - *lam));
-              if (rho_c <= rho_b) {
-                rho = rho_c;
+              rho_c = r_out * (S(1) - *lam);
+              if (double(*rho_c) <= rho_b) {
+                rho = double(*rho_c);
                 e.contact = true;
-              } else if (rho_c - rho_b > double(opt.protection_tolerance_mm)) {
-                const Vec2<S> xy = (c + rho_b * d).template cast<S>();
-                const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
-                if (pen > opt.protection_tolerance_mm) e.penetration_mm = pen;
+              } else if (double(*rho_c) - rho_b > double(ptol)) {
+                clamped = true;
               } else {
                 e.contact = true;
               }
             } else {
               ++miss;
             }
+            bool moved = false;
+            rho = double(bounded(dd, S(rho), z, row_id, moved));
+            if (moved) {
+              e.contact = false;
+              e.pulled = true;
+              pulled.fetch_add(1, std::memory_order_relaxed);
+            }
+            if ((clamped || moved) && rho_c && double(*rho_c) - rho > double(ptol)) {
+              const Vec2<S> xy = (c + rho * d).template cast<S>();
+              const S pen = overlap(Vec3<S>(xy.x(), xy.y(), z));
+              if (pen > ptol) {
+                e.penetration_mm = pen;
+                e.cause = moved ? ProtectionCause::neighbour : ProtectionCause::footprint;
+              }
+            }
             const Eigen::Vector2d xy = c + rho * d;
             e.p = Vec3<S>(S(xy.x()), S(xy.y()), z);
           }
           out.push_back(e);
         }
+        extras.fetch_add(static_cast<long long>(out.size()), std::memory_order_relaxed);
       }
       missed2 += miss;
     });
+    // A plan whose refinement runs away (points inherited layer after layer) stops here.
+    if (opt.max_points > 0 && static_cast<long long>(rows) + extras.load() > opt.max_points) {
+      L.ok = false;
+      L.reason = "the axial layers exceed " + std::to_string(opt.max_points) + " points (" + std::to_string(rows + extras.load()) +
+                 " after " + std::to_string(b + 1) + " of " + std::to_string(K + 2) + " layers)";
+      return L;
+    }
   }
   L.missed_contacts = missed.load() + missed2.load();
+  L.pulled_points = pulled.load();
+  if (stuck.load() != kNone) {
+    const long long r = stuck.load();
+    const long long grid = r < static_cast<long long>(rows) ? r : r - static_cast<long long>(rows);
+    const int blk = int(grid / N), ray = int(grid % N);
+    L.ok = false;
+    L.reason = "no position on ray " + std::to_string(ray) + " (" + std::to_string(double(rs.angle[std::size_t(ray)]) * 180 / planning::detail::kPi) +
+               " deg) of axial layer " + std::to_string(blk) + " keeps the bur clear of the obstacles (they reach over the tooth axis)";
+  }
   auto count = [&](S p) {
     if (p > 0) {
       ++L.protection_points;
@@ -420,6 +557,15 @@ AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_to
   for (const auto& ex : L.extra)
     for (const auto& e : ex) count(e.penetration_mm);
   return L;
+}
+
+/// `plan_axial_layers` without obstacles.
+template <class S, class Push, class Overlap, class Drop>
+AxialLayers<S> plan_axial_layers(const RaySet<S>& rs, const std::vector<S>& z_top, S r_out, Push&& push, Overlap&& overlap,
+                                 Drop&& drop, const AxialLayerOptions<S>& opt = {},
+                                 const std::vector<S>* first_layer_z = nullptr) {
+  return plan_axial_layers(rs, z_top, r_out, push, overlap, drop,
+                           [](const Vec2<S>&, S rho, S) { return std::optional<S>(rho); }, opt, first_layer_z);
 }
 
 }  // namespace toothprep

@@ -44,12 +44,32 @@ struct ToolpathPoint {
   bool contact = false;
 };
 
-/// A cutter location kept inside the finishing-line footprint although the cutter then cuts into the
-/// design (insufficient interproximal clearance): the paper's trade of conformity for protection.
+/// Why a cutting point cuts into the design (see `ProtectionPoint`).
+enum class ProtectionCause {
+  /// The footprint rule: the cutter is kept inside the first layer (the finishing line offset by the
+  /// cutter radius) or the layer beneath, where the design reaches further out (a shoulder narrower
+  /// than the bur, a wall bulging past the layer beneath).
+  footprint,
+  /// An obstacle (a neighbouring tooth, the gingiva, the cheek) reaches over the footprint seen along
+  /// the tool axis: the point was pulled inward along its ray until the bur keeps the clearance.
+  neighbour,
+};
+
+inline std::string_view to_string(ProtectionCause c) {
+  switch (c) {
+    case ProtectionCause::footprint: return "footprint";
+    case ProtectionCause::neighbour: return "neighbour";
+  }
+  return "unknown";
+}
+
+/// A cutter location where the cutter cuts into the design to protect what lies outside it: the
+/// paper's trade of conformity for protection, with its depth and its cause.
 template <class S>
 struct ProtectionPoint {
   std::size_t index = 0;     ///< into Toolpath::points
-  S penetration_mm = 0;      ///< how far the cutter enters the design there
+  S penetration_mm = 0;      ///< how far the design reaches into the bur there (radial overlap depth)
+  ProtectionCause cause = ProtectionCause::footprint;
 };
 
 template <class S>

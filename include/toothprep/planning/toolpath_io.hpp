@@ -20,7 +20,8 @@
 namespace toothprep {
 
 inline constexpr std::string_view kToolpathFormat = "toothprep.toolpath";
-inline constexpr int kToolpathFormatVersion = 1;
+/// 2: protection points carry their cause (version 1 files are read with cause "footprint").
+inline constexpr int kToolpathFormatVersion = 2;
 /// The CSV header, exactly.
 inline constexpr std::string_view kToolpathCsvHeader =
     "index,segment,x,y,z,axis_x,axis_y,axis_z,yaw_x,yaw_y,yaw_z,feed_mm_s,time_s";
@@ -70,7 +71,7 @@ nlohmann::json toolpath_to_json(const Toolpath<S>& tp) {
   j["total_time_s"] = double(tp.total_time_s());
   json prot = json::array();
   for (const auto& p : tp.protection_points)
-    prot.push_back({{"index", p.index}, {"penetration_mm", double(p.penetration_mm)}});
+    prot.push_back({{"index", p.index}, {"penetration_mm", double(p.penetration_mm)}, {"cause", to_string(p.cause)}});
   j["protection_points"] = prot;
   j["point_columns"] = {"x", "y", "z", "yaw_x", "yaw_y", "yaw_z", "segment", "feed_mm_s", "time_s", "layer", "contact"};
   json pts = json::array();
@@ -175,7 +176,15 @@ Toolpath<S> toolpath_from_json(const nlohmann::json& j, const std::string& sourc
     const auto& idx = member(prot[i], "index", source, where);
     if (!idx.is_number_unsigned() || idx.template get<std::size_t>() >= tp.points.size())
       json_fail(source, where + ": index is not a valid point index");
-    tp.protection_points.push_back({idx.template get<std::size_t>(), S(number(member(prot[i], "penetration_mm", source, where), source, where))});
+    ProtectionCause cause = ProtectionCause::footprint;
+    if (prot[i].contains("cause")) {
+      const auto& c = prot[i]["cause"];
+      if (c.is_string() && c.template get<std::string>() == to_string(ProtectionCause::neighbour)) cause = ProtectionCause::neighbour;
+      else if (!(c.is_string() && c.template get<std::string>() == to_string(ProtectionCause::footprint)))
+        json_fail(source, where + ": cause must be \"footprint\" or \"neighbour\"");
+    }
+    tp.protection_points.push_back(
+        {idx.template get<std::size_t>(), S(number(member(prot[i], "penetration_mm", source, where), source, where)), cause});
   }
   return tp;
 }
