@@ -61,6 +61,19 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   ai.unprepared_S = job.original ? &*job.original : nullptr;
   PlanOptions<double> po;
   po.cutter = job.bur;
+  // The planner keeps the bur (flute and the handpiece's shank) clear of the obstacles: the scan
+  // without the target tooth, and the neighbours given apart.
+  const auto hp = job.handpiece_path ? pose::read_handpiece(*job.handpiece_path) : pose::default_handpiece();
+  po.shank = {hp.bur.shank_diameter_mm / 2, hp.bur.shank_exposed_length_mm};
+  std::optional<TriMesh<double>> obstacles;
+  if (job.scan && (job.original || !job.scan_target_faces.empty())) {
+    safety::TargetExclusion target;
+    target.target_faces = job.scan_target_faces;
+    target.target_mesh = job.original ? &*job.original : nullptr;
+    obstacles = safety::obstacle_mesh(*job.scan, target).mesh;
+  }
+  if (job.neighbours) obstacles = obstacles ? concatenate(*obstacles, *job.neighbours) : *job.neighbours;
+  ai.obstacles_S = obstacles ? &*obstacles : nullptr;
   Progress progress("planning");
   progress.update(0);
   res.plan = plan_preparation(job.prep, ai, po);
@@ -71,7 +84,6 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   pose::yaw_frame(tp);
 
   // Robot side: registration, TCP, reachability along the path.
-  const auto hp = job.handpiece_path ? pose::read_handpiece(*job.handpiece_path) : pose::default_handpiece();
   const bool nominal = !job.registration_path;
   const Isometry3<double> X_BS = nominal ? nominal_X_BS(tp.X_ST) : pose::read_registration(*job.registration_path);
   const auto X_BH = pose::tool_poses_B(tp, X_BS);
