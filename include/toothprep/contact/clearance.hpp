@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "toothprep/contact/contact_mesh.hpp"
 #include "toothprep/contact/cutters.hpp"
@@ -27,6 +28,52 @@
 namespace toothprep {
 
 namespace detail {
+
+/// Smallest XY distance from the axis to triangle v (x, y relative to the axis, absolute z) clipped
+/// to zlo ≤ z ≤ zhi: 0 when the axis passes through the piece, +infinity when nothing is left.
+template <class S>
+S clipped_triangle_distance(const std::array<Vec3<S>, 3>& v, S zlo, S zhi) {
+  std::array<Vec3<S>, 8> a, b;
+  int na = 3;
+  for (int k = 0; k < 3; ++k) a[static_cast<std::size_t>(k)] = v[static_cast<std::size_t>(k)];
+  auto clip = [](const std::array<Vec3<S>, 8>& in, int n, std::array<Vec3<S>, 8>& out, S level, S sign) {
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+      const Vec3<S>& p = in[static_cast<std::size_t>(i)];
+      const Vec3<S>& q = in[static_cast<std::size_t>((i + 1) % n)];
+      const S dp = sign * (p.z() - level), dq = sign * (q.z() - level);
+      if (dp >= S(0)) out[static_cast<std::size_t>(m++)] = p;
+      if ((dp > S(0) && dq < S(0)) || (dp < S(0) && dq > S(0))) {
+        const S t = dp / (dp - dq);
+        out[static_cast<std::size_t>(m++)] = p + t * (q - p);
+      }
+    }
+    return m;
+  };
+  const int nb = clip(a, na, b, zlo, S(1));
+  if (nb == 0) return std::numeric_limits<S>::infinity();
+  na = clip(b, nb, a, zhi, S(-1));
+  if (na == 0) return std::numeric_limits<S>::infinity();
+  S best2 = std::numeric_limits<S>::infinity();
+  bool pos = false, neg = false;
+  for (int i = 0; i < na; ++i) {
+    const Vec3<S>& p = a[static_cast<std::size_t>(i)];
+    const Vec3<S>& q = a[static_cast<std::size_t>((i + 1) % na)];
+    best2 = std::min(best2, p.x() * p.x() + p.y() * p.y());
+    const S ex = q.x() - p.x(), ey = q.y() - p.y();
+    const S ee = ex * ex + ey * ey;
+    if (ee > S(0)) {
+      const S t = std::clamp(-(p.x() * ex + p.y() * ey) / ee, S(0), S(1));
+      const S cx = p.x() + t * ex, cy = p.y() + t * ey;
+      best2 = std::min(best2, cx * cx + cy * cy);
+    }
+    const S cr = p.x() * q.y() - p.y() * q.x();
+    pos = pos || cr > S(0);
+    neg = neg || cr < S(0);
+  }
+  if (na >= 3 && !(pos && neg) && (pos || neg)) return S(0);
+  return std::sqrt(best2);
+}
 
 /// Whether triangle v (x, y relative to the axis, absolute z) clipped to zlo ≤ z ≤ zhi has a point
 /// closer than R to the axis in XY.

@@ -179,18 +179,27 @@ inline void drop_face(const C& cutter, const typename ContactMesh<typename C::Sc
   const S rmax = cutter.max_radius();
   // Every contact with this face has tip height ≤ its top z (H ≥ 0): skip faces below the best (first:
   // the tree is walked highest-first, so this is the cull that fires most).
-  if (best.valid() && -std::max({v[0].z(), v[1].z(), v[2].z()}) > best.key) return;
-  for (int k = 0; k < 2; ++k)
-    if ((v[0][k] > rmax && v[1][k] > rmax && v[2][k] > rmax) || (v[0][k] < -rmax && v[1][k] < -rmax && v[2][k] < -rmax)) return;
+  const S zmax = std::max({v[0].z(), v[1].z(), v[2].z()});
+  if (best.valid() && -zmax > best.key) return;
+  auto beyond = [&](S r) {
+    for (int k = 0; k < 2; ++k)
+      if ((v[0][k] > r && v[1][k] > r && v[2][k] > r) || (v[0][k] < -r && v[1][k] < -r && v[2][k] < -r)) return true;
+    return false;
+  };
+  if (beyond(rmax)) return;
   const auto parts = cutter.parts();
   S r_below = 0;   // largest radius of the parts below
   for (std::size_t pi = 0; pi < parts.size(); ++pi) {
     const CutterPart<S>& part = parts[pi];
     // A cylinder stacked on a lower part no narrower than it is never lower than that part at any
     // radius it reaches (a shank wider than the flute is not skipped).
+    const S r_part = std::max(part.radius(part.h0), part.radius(part.h1));
     const bool covered = pi > 0 && part.kind == CutterPartKind::frustum && part.r1 == part.r0 && part.r0 <= r_below;
-    r_below = std::max(r_below, std::max(part.radius(part.h0), part.radius(part.h1)));
+    r_below = std::max(r_below, r_part);
     if (covered) continue;
+    // A part touches no higher than the face's top minus the part's lowest height (a shank 4 mm up
+    // beats the best only on material 4 mm above it), and nothing out of its own reach.
+    if (pi > 0 && ((best.valid() && -(zmax - part.h0) > best.key) || beyond(r_part))) continue;
     if (f.n.squaredNorm() > S(0))
       drop_facet_part(part, v[0], v[1], v[2], f.n, tol, [&](S z, const Vec3<S>& q) { offer(best, -z, ContactType::facet, f.id, q); },
                       best.valid() ? -best.key : -std::numeric_limits<S>::infinity());
@@ -288,13 +297,31 @@ std::optional<Contact<typename C::Scalar>> drop_cutter(const C& cutter, const Co
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad, reach2 = reach * reach;
   const S inf = std::numeric_limits<S>::infinity();
+  // Per part: its reach and its lowest height. A part wider than every part below it (a shank over a
+  // thinner flute) can touch a node only within its own reach and only with its tip its lowest height
+  // below the node's top.
+  const auto parts = cutter.parts();
+  std::array<S, kMaxCutterParts> part_reach2{}, part_h0{};
+  int np = 0;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const S r = std::max(parts[i].radius(parts[i].h0), parts[i].radius(parts[i].h1));
+    if (np > 0 && r <= std::sqrt(part_reach2[std::size_t(np - 1)]) - pad) continue;   // reaches nothing the parts below do not
+    part_reach2[std::size_t(np)] = (r + pad) * (r + pad);
+    part_h0[std::size_t(np)] = np == 0 ? S(0) : parts[i].h0;
+    ++np;
+  }
   // A node (or a face's own box) is out of reach when the disc of radius `reach` around (x, y) misses
-  // it; its key is −top z. (The footprint octagons the pushes use prune only ~10 % of a drop's nodes,
-  // which their extra loads cost back: drops read boxes only.)
+  // it; its key is −(top z − the lowest height of a part reaching it). (The footprint octagons the
+  // pushes use prune only ~10 % of a drop's nodes, which their extra loads cost back: drops read boxes
+  // only.)
   auto bound = [&](const Node& n) TOOTHPREP_FORCE_INLINE -> S {
     const S ex = std::max(S(0), std::max(n.lo[0] - xy.x(), xy.x() - n.hi[0]));
     const S ey = std::max(S(0), std::max(n.lo[1] - xy.y(), xy.y() - n.hi[1]));
-    return ex * ex + ey * ey > reach2 ? inf : -n.hi[2] - pad;
+    const S d2 = ex * ex + ey * ey;
+    if (d2 > reach2) return inf;
+    for (int i = 0; i < np; ++i)
+      if (d2 <= part_reach2[std::size_t(i)]) return -(n.hi[2] - part_h0[std::size_t(i)]) - pad;
+    return inf;
   };
   const auto best = detail::walk_faces<false>(cmesh, bound, pad, [&](const auto& f, detail::Candidate<S>& b) { detail::drop_face(cutter, f, xy, tol, b); }, bound);
   return detail::make_drop_contact(best, xy);

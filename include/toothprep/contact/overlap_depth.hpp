@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "toothprep/contact/clearance.hpp"
 #include "toothprep/contact/drop_cutter.hpp"
 
 namespace toothprep {
@@ -67,12 +68,14 @@ inline S section_distance(const std::array<Vec3<S>, 3>& v, S h) {
   return best;
 }
 
+/// The depth of one triangle (local to cl) inside the cutter; parts that cannot beat `floor` (their
+/// radius minus the piece's distance from the axis) are skipped.
 template <Cutter C>
 inline typename C::Scalar face_overlap_depth(const C& cutter, const std::array<Vec3<typename C::Scalar>, 3>& v,
-                                             const Tolerances<typename C::Scalar>& tol) {
+                                             const Tolerances<typename C::Scalar>& tol, typename C::Scalar floor = 0) {
   using S = typename C::Scalar;
   const S zlo = std::min({v[0].z(), v[1].z(), v[2].z()}), zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
-  S best = 0;
+  S best = floor;
   // Part by part: within one part R(h) is concave and the section's distance convex, so the depth is
   // concave there (a shank wider than the flute makes R jump at the flute's top).
   for (const CutterPart<S>& part : cutter.parts()) {
@@ -80,6 +83,11 @@ inline typename C::Scalar face_overlap_depth(const C& cutter, const std::array<V
     // touches it; it is inside from tol above on.
     const S lo = std::max(zlo, part.h0 + tol.length_mm), hi = std::min(zhi, part.h1);
     if (!(lo <= hi)) continue;
+    // Exact bound: no point of the triangle's piece within the part's heights is deeper than the
+    // part's largest radius minus the piece's distance from the axis; most faces of the query box
+    // are out of reach, and once a deep face is found most of the rest cannot beat it.
+    const S r_part = std::max(part.radius(part.h0), part.radius(part.h1));
+    if (!(r_part - clipped_triangle_distance(v, lo, hi) > best)) continue;
     if (zlo == zhi) {  // horizontal triangle
       const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
       best = std::max(best, part.radius(zlo) - d);
@@ -104,13 +112,26 @@ typename C::Scalar cutter_overlap_depth(const C& cutter, const ContactMesh<typen
                                         const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
   const S R = cutter.max_radius();
-  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z()), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.length()));
+  S hmin = cutter.length();
+  for (const CutterPart<S>& part : cutter.parts()) hmin = std::min(hmin, part.h0);
+  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z() + hmin), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.length()));
   S best = 0;
-  cmesh.tree().visit_box(box, [&](int f) {
-    const auto& fc = cmesh.faces()[static_cast<std::size_t>(cmesh.position_of(f))];
-    const std::array<Vec3<S>, 3> v{Vec3<S>(fc.a - cl), Vec3<S>(fc.b - cl), Vec3<S>(fc.c - cl)};
-    best = std::max(best, detail::face_overlap_depth(cutter, v, tol));
-  });
+  // No depth exceeds the largest radius (the axis inside the material): stop there.
+  const std::array<S, 3> lo{box.min().x(), box.min().y(), box.min().z()}, hi{box.max().x(), box.max().y(), box.max().z()};
+  auto meets = [&](const auto& n) {
+    for (int k = 0; k < 3; ++k)
+      if (S(n.hi[std::size_t(k)]) < lo[std::size_t(k)] || S(n.lo[std::size_t(k)]) > hi[std::size_t(k)]) return false;
+    return true;
+  };
+  const auto& faces = cmesh.faces();
+  const auto& boxes = cmesh.face_boxes();
+  cmesh.tree().visit([&](const auto& n) { return best < R && meets(n); },
+                     [&](int i) {
+                       if (!(best < R) || !meets(boxes[static_cast<std::size_t>(i)])) return;
+                       const auto& fc = faces[static_cast<std::size_t>(i)];
+                       const std::array<Vec3<S>, 3> v{Vec3<S>(fc.a - cl), Vec3<S>(fc.b - cl), Vec3<S>(fc.c - cl)};
+                       best = std::max(best, detail::face_overlap_depth(cutter, v, tol, best));
+                     });
   return best;
 }
 

@@ -399,7 +399,11 @@ std::optional<Contact<typename C::Scalar>> push_cutter(const C& cutter, const Co
   const S scale = std::abs(q.p1.x()) + std::abs(q.p1.y()) + std::abs(q.z0) + fr.len + cutter.max_radius() + S(1);
   const S pad = S(64) * eps * scale + tol.length_mm;
   const S reach = cutter.max_radius() + pad;
-  const S zlo = q.z0 - pad, zhi = q.z0 + cutter.length() + pad;
+  // Heights the cutter's parts occupy: from the lowest part's bottom (above the tip for a shank
+  // alone) to the top.
+  S hmin = cutter.length();
+  for (const CutterPart<S>& part : cutter.parts()) hmin = std::min(hmin, part.h0);
+  const S zlo = q.z0 + hmin - pad, zhi = q.z0 + cutter.length() + pad;
   const S inf = std::numeric_limits<S>::infinity();
   // Node bound in the query frame (u along the push, w across it): every point q of a node is first
   // reached at s(q) = u_q − sqrt(R(h)² − w_q²) ≥ u_min − sqrt(R² − w_near²), R the largest radius. The

@@ -277,10 +277,31 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
     // flute's stop (then none in the band it swept either: that lies further out on the ray).
     const Vec2<S> stop = lam ? Vec2<S>(from + *lam * (to - from)) : to;
     if (envelope.disc_clear(stop, z + L_flute, R_shank, 1)) return lam;
+    // Otherwise the shank alone, only as far as the flute's stop (a contact after it does not
+    // matter), and only from where it can first reach the design (the envelope's largest radius
+    // near the stop plus the shank's: further out the shank holds none of it).
     n_shank.fetch_add(1, std::memory_order_relaxed);
-    const auto s = push_cutter(shank_only, cm, from, to, z, tol);
-    if (s && (!lam || s->lambda < *lam)) return s->lambda;
-    return lam;
+    if (lam && !(*lam > S(0))) return lam;
+    const S len = (stop - from).norm();
+    if (!(len > S(0))) return lam;
+    const Vec2<S> u = (stop - from) / len;   // along the push
+    const double e = envelope.max_radius_near(stop, z + L_flute, R_shank, 1);
+    S skip = 0;   // path length before the shank can meet the design
+    if (std::isfinite(e)) {
+      const Vec2<S> c0 = from - rs.centre;
+      // From `from` the distance to the axis falls along the push; start where it reaches e + R.
+      const S target = S(e) + R_shank + S(1e-6);
+      const S b = c0.dot(u), cc = c0.squaredNorm() - target * target;
+      const S disc = b * b - cc;
+      if (cc > S(0) && disc >= S(0)) skip = std::clamp(-b - std::sqrt(disc), S(0), len);
+      else if (cc > S(0)) skip = len;   // the path never comes that close
+    }
+    if (skip >= len) return lam;
+    const Vec2<S> start = from + skip * u;
+    const auto s = push_cutter(shank_only, cm, start, stop, z, tol);
+    if (!s) return lam;
+    const S at = (skip + s->lambda * (len - skip)) / (to - from).norm();   // as a parameter of from → to
+    return lam ? std::min(*lam, at) : at;
   };
   auto overlap = [&](const Vec3<S>& cl) -> S {
     n_overlap.fetch_add(1, std::memory_order_relaxed);

@@ -73,18 +73,48 @@ class PolarEnvelope {
       if (side_ == EnvelopeSide::outer) return false;
       return rho + r < win.all[std::size_t(k)] - kMargin;
     }
-    // Points outside the angular window ±asin(r/ρ) about p's angle are further than r from p.
+    // Points outside the angular window ±asin(r/ρ) about p's angle are further than r from p. Within
+    // it, a point of a sector whose nearest angle is δ off p's lies within r of p only between the
+    // radii ρ cos δ ∓ sqrt(r² − ρ² sin² δ): the outer envelope must stay inside the near one, the
+    // inner outside the far one, sector by sector.
+    const double th = std::atan2(y, x), al = std::asin(std::min(1.0, r / rho)) + kMargin;
+    const double to_sector = double(sectors_) / kTwoPi, width = kTwoPi / double(sectors_);
+    const long s0 = long(std::floor((th - al) * to_sector)), s1 = long(std::floor((th + al) * to_sector));
+    const bool outer = side_ == EnvelopeSide::outer;
+    for (long s = s0; s <= s1 && s - s0 < sectors_; ++s) {
+      const double e = win.W[std::size_t(wrap_sector(s)) * std::size_t(slabs_) + std::size_t(k)];
+      const double a0 = double(s) * width, a1 = a0 + width;
+      const double delta = std::max(0.0, std::max(a0 - th, th - a1) - kMargin);
+      const double c = rho * std::cos(delta), h = rho * std::sin(delta);
+      if (h > r + kMargin) continue;   // no point of the sector comes within r
+      const double half = std::sqrt(std::max(0.0, r * r - h * h)) + kMargin;
+      if (outer ? !(e + kMargin < c - half) : !(e - kMargin > c + half)) return false;
+    }
+    return true;
+  }
+
+  /// Outer envelope: a bound of the polar radius of the mesh's points with height in [z, z + window]
+  /// in the sectors a disc of radius `radius` about `p` spans (+infinity when that cannot be bounded:
+  /// no envelope, or a disc reaching the pole; −1 when no point lies there). A disc of the same
+  /// radius further out on the same ray holds none of them while its centre is beyond this plus the
+  /// radius.
+  double max_radius_near(const Vec2<S>& p, S z, S radius, int w = 0) const {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    if (side_ != EnvelopeSide::outer || state_ == State::none) return inf;
+    if (state_ == State::empty_mesh) return -1;
+    const Window& win = windows_[std::size_t(w)];
+    const double zl = double(z), r = double(radius);
+    if (zl > zmax_ || zl + win.height < zmin_) return -1;
+    const double x = double(p.x()) - pole_.x(), y = double(p.y()) - pole_.y();
+    const double rho = std::hypot(x, y);
+    if (!(rho > r + kMargin)) return inf;
     const double th = std::atan2(y, x), al = std::asin(std::min(1.0, r / rho)) + kMargin;
     const double to_sector = double(sectors_) / kTwoPi;
     const long s0 = long(std::floor((th - al) * to_sector)), s1 = long(std::floor((th + al) * to_sector));
-    if (side_ == EnvelopeSide::outer) {
-      double e = -1;
-      for (long s = s0; s <= s1 && s - s0 < sectors_; ++s) e = std::max(e, win.W[std::size_t(wrap_sector(s)) * std::size_t(slabs_) + std::size_t(k)]);
-      return rho - r > e + kMargin;
-    }
-    double e = std::numeric_limits<double>::infinity();
-    for (long s = s0; s <= s1 && s - s0 < sectors_; ++s) e = std::min(e, win.W[std::size_t(wrap_sector(s)) * std::size_t(slabs_) + std::size_t(k)]);
-    return rho + r < e - kMargin;
+    const int k = slab_of(zl - kMargin);
+    double e = -1;
+    for (long s = s0; s <= s1 && s - s0 < sectors_; ++s) e = std::max(e, win.W[std::size_t(wrap_sector(s)) * std::size_t(slabs_) + std::size_t(k)]);
+    return e + kMargin;
   }
 
   /// False for a default-constructed envelope (which proves nothing).
