@@ -58,22 +58,32 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   ai.unprepared_S = job.original ? &*job.original : nullptr;
   PlanOptions<double> po;
   po.cutter = job.bur;
-  // The planner keeps the bur (flute and the handpiece's shank) clear of the obstacles: the scan
-  // without the target tooth, and the neighbours given apart.
+  // The planner keeps the bur (flute and the handpiece's shank) clear of the same obstacles the gate
+  // checks (safety::scene_obstacles below, from the analysis' finishing line and tooth frame).
   const auto hp = job.handpiece_path ? pose::read_handpiece(*job.handpiece_path) : pose::default_handpiece();
   po.shank = {hp.bur.shank_diameter_mm / 2, hp.bur.shank_exposed_length_mm};
-  std::optional<TriMesh<double>> obstacles;
-  if (job.scan && (job.original || !job.scan_target_faces.empty())) {
-    safety::TargetExclusion target;
-    target.target_faces = job.scan_target_faces;
-    target.target_mesh = job.original ? &*job.original : nullptr;
-    obstacles = safety::obstacle_mesh(*job.scan, target).mesh;
-  }
-  if (job.neighbours) obstacles = obstacles ? concatenate(*obstacles, *job.neighbours) : *job.neighbours;
-  ai.obstacles_S = obstacles ? &*obstacles : nullptr;
+  po.obstacle_clearance_mm = job.safety.bur_clearance_mm;
+  po.max_points = static_cast<long long>(job.safety.max_points);
   Progress progress("planning");
   progress.update(0);
-  res.plan = plan_preparation(job.prep, ai, po);
+  res.plan = analyse_preparation(job.prep, ai, po);
+  // What may not be touched: the scan without the target tooth's crown (the tooth below its finishing
+  // line stays), plus the neighbouring crowns given on their own (docs/safety.md).
+  safety::ObstacleScene scene;
+  scene.scan = job.scan ? &*job.scan : nullptr;
+  scene.target = job.original ? &*job.original : nullptr;
+  scene.neighbours = job.neighbours ? &*job.neighbours : nullptr;
+  scene.target_faces = job.scan_target_faces;
+  scene.finishing_line_S = res.plan.analysis.finishing_line.points;
+  scene.X_ST = res.plan.inputs.X_ST;
+  scene.margin_band_mm = job.margin_band_mm;
+  scene.footprint_margin_mm = job.footprint_margin_mm;
+  const safety::SceneObstacles scene_ob = safety::scene_obstacles(scene);
+  const safety::ObstacleMesh* obstacles = scene_ob.any ? &scene_ob.obstacles : nullptr;
+  const std::string& target_rule = scene_ob.target_rule;
+
+  res.plan.inputs.obstacles_S = scene_ob.any ? &scene_ob.obstacles.mesh : nullptr;
+  plan_analysed(job.prep, res.plan, po);
   progress.update(1);
   auto& plan = res.plan.plan;
   if (!plan.ok) throw Infeasible(job.prep_name + ": " + plan.reason);
@@ -93,21 +103,6 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   }
   const auto robot = pose::ur3e<double>();
   const auto reach = pose::check_reachability(robot, std::span<const Isometry3<double>>(X_BF), std::span<const double>(times));
-
-  // What may not be touched: the scan without the target tooth's crown (the tooth below its finishing
-  // line stays), plus the neighbouring crowns given on their own (docs/safety.md).
-  safety::ObstacleScene scene;
-  scene.scan = job.scan ? &*job.scan : nullptr;
-  scene.target = job.original ? &*job.original : nullptr;
-  scene.neighbours = job.neighbours ? &*job.neighbours : nullptr;
-  scene.target_faces = job.scan_target_faces;
-  scene.finishing_line_S = res.plan.analysis.finishing_line.points;
-  scene.X_ST = tp.X_ST;
-  scene.margin_band_mm = job.margin_band_mm;
-  scene.footprint_margin_mm = job.footprint_margin_mm;
-  const safety::SceneObstacles scene_ob = safety::scene_obstacles(scene);
-  const safety::ObstacleMesh* obstacles = scene_ob.any ? &scene_ob.obstacles : nullptr;
-  const std::string& target_rule = scene_ob.target_rule;
 
   // The gate.
   Progress cp("safety checks");

@@ -241,6 +241,40 @@ TEST(PlanPreparation, RunsTheAnalysisWhenGivenOnlyTheMeshes) {
   test::check_plan(pp.plan, pc.prepared, pp.inputs.finishing_line_S, *pp.inputs.stock_top_z_T, opt, "analysed premolar");
 }
 
+// The analysis alone, then the plan on its inputs: the same plan as the one call, and the inputs
+// (tooth frame, finishing line) available in between to derive the obstacles from.
+TEST(PlanPreparation, AnalysisThenPlanIsTheSamePlan) {
+  phantom::PhantomOptions po;
+  po.kind = ToothKind::premolar;
+  po.resolution_mm = 0.4;
+  const auto pc = phantom::make_phantom(po);
+  AnalysisInputs<double> ai;
+  ai.tooth = ToothKind::premolar;
+  ai.outward_S = pc.outward_S;
+  ai.unprepared_S = &pc.unprepared;
+  const auto opt = coarse();
+  const auto one = plan_preparation(pc.prepared, ai, opt);
+  ASSERT_TRUE(one.plan.ok) << one.plan.reason;
+  auto two = analyse_preparation(pc.prepared, ai, opt);
+  EXPECT_TRUE(two.plan.reason.empty());
+  EXPECT_EQ(two.plan.toolpath.points.size(), 0u) << "nothing planned yet";
+  EXPECT_GT(two.inputs.finishing_line_S.rows(), 10);
+  EXPECT_TRUE(two.inputs.X_ST.isApprox(one.inputs.X_ST));
+  plan_analysed(pc.prepared, two, opt);
+  ASSERT_TRUE(two.plan.ok) << two.plan.reason;
+  ASSERT_EQ(two.plan.toolpath.points.size(), one.plan.toolpath.points.size());
+  for (std::size_t i = 0; i < one.plan.toolpath.points.size(); ++i)
+    ASSERT_EQ(two.plan.toolpath.points[i].p_T, one.plan.toolpath.points[i].p_T) << i;
+  // A design far outside tooth size is refused by the analysis step already, and stays refused.
+  TriMesh<double> big = pc.prepared;
+  big.V *= 1000.0;
+  auto far = analyse_preparation(big, ai, opt);
+  EXPECT_NE(far.plan.reason.find("micrometres"), std::string::npos) << far.plan.reason;
+  plan_analysed(big, far, opt);
+  EXPECT_FALSE(far.plan.ok);
+  EXPECT_NE(far.plan.reason.find("micrometres"), std::string::npos) << far.plan.reason;
+}
+
 TEST(PlanPreparation, InfeasiblePlansReportAReason) {
   phantom::PhantomOptions po;
   po.kind = ToothKind::premolar;

@@ -10,9 +10,11 @@
 ///   a link, lifted: up along +z to a height clear of the stock and of the obstacles under the
 ///   crossing, across, and down. A move that is neither is a failure (`ok()` false, `failure()` says
 ///   where): the builder still completes the path, for study, but the plan must not run;
-/// - an interpolated point of a *cutting* move is handed to the guard, which may move it (inward
-///   along its ray, or re-dropped) so the bur keeps the clearance from the obstacles; the step is then
-///   refined until consecutive points are again at most the step apart.
+/// - an interpolated point of a *cutting* move that would cut into the design (the chord of a convex
+///   wall between two contacts) is moved out along its ray until the bur only touches the design;
+///   then it is handed to the guard, which may move it (inward along its ray, or re-dropped) so the
+///   bur keeps the clearance from the obstacles (recorded with its depth in the design); the step is
+///   then refined until consecutive points are again at most the step apart.
 /// Without a guard the builder only bounds the step and links straight.
 
 #include <algorithm>
@@ -41,6 +43,10 @@ struct PathGuard {
   /// itself when it does), with its depth in the design and the cause; `dropped`: p was dropped onto
   /// the design (move it, then drop it again). nullopt: no such point.
   std::function<std::optional<PlannedPoint<S>>(const Vec3<S>&, bool dropped)> cut;
+  /// Where an interpolated point p of a straight cutting move (not dropped) goes when the bur there
+  /// cuts into the design (a chord across a convex wall, or past a ridge): out along its ray to
+  /// where the bur just touches the design; nullopt when p does not cut the design (it stays).
+  std::function<std::optional<Vec3<S>>(const Vec3<S>&)> touch;
   /// How deep the design reaches into the bur at p (0 when it does not): measured at the points
   /// interpolated on a cutting move from or to a protection point, which cut the design too.
   std::function<S(const Vec3<S>&)> depth;
@@ -70,6 +76,7 @@ class PathBuilder {
   int lifted_links() const { return lifted_; }
   int straight_links() const { return straight_; }
   int guarded_points() const { return guarded_; }   ///< interpolated cutting points the guard moved
+  int touched_points() const { return touched_; }   ///< interpolated cutting points moved out of the design onto it
 
   /// Appends q reached by a straight move in `seg` (a cutting stage); interpolated points (not
   /// contacts, same segment and layer as q) are inserted so every move is ≤ the step. With `drop`
@@ -107,7 +114,7 @@ class PathBuilder {
         std::vector<PlannedPoint<S>> ins;
         ins.reserve(std::size_t(n));
         bool good = true;
-        int moved = 0;
+        int moved = 0, touched = 0;
         for (int k = 1; k < n && good; ++k) {
           Vec3<S> x = p + (S(k) / S(n)) * (q - p);
           bool on_design = false;
@@ -115,6 +122,13 @@ class PathBuilder {
             const auto z = (*drop)(Vec2<S>(x.x(), x.y()));
             if (z) x.z() = *z;
             on_design = bool(z);
+          }
+          if (!drop && guard_ && guard_->touch) {
+            if (const auto t = guard_->touch(x)) {
+              x = *t;
+              on_design = true;
+              ++touched;
+            }
           }
           PlannedPoint<S> r{x, layer, on_design, S(0)};
           if (guard_ && guard_->cut) {
@@ -148,6 +162,7 @@ class PathBuilder {
         within = within && (q - prev).norm() <= step_ * (S(1) + S(1e-9));
         if (within || round >= 5 || !good) {
           guarded_ += moved;
+          touched_ += touched;
           for (const auto& r : ins) push(r.p, seg, layer, r.contact, r.penetration_mm, r.cause);
           break;
         }
@@ -342,7 +357,7 @@ class PathBuilder {
   std::vector<S> pen_;
   std::vector<ProtectionCause> cause_;
   std::string failure_;
-  int lifted_ = 0, straight_ = 0, guarded_ = 0;
+  int lifted_ = 0, straight_ = 0, guarded_ = 0, touched_ = 0;
 };
 
 }  // namespace toothprep

@@ -136,6 +136,7 @@ struct PlanDiagnostics {
   int missed_push_contacts = 0, missed_drops = 0, clamped_occlusal_points = 0;
   S first_layer_max_raise_mm = 0;         ///< largest lift of the first layer by the drop onto the shoulder
   S design_size_mm = 0;                   ///< largest extent of the design (bounding box side, scan frame)
+  int touched_chord_points = 0;           ///< interpolated cutting points that cut the design, moved out onto it
   long long estimated_points = 0;         ///< the path size estimated before the stages
   int obstacle_faces = 0;                 ///< obstacle triangles within the bur's reach (after cropping)
   int pulled_points = 0;                  ///< cutting points moved inward to keep the clearance (every stage)
@@ -516,6 +517,21 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
     }
     return out;
   };
+  // A chord point that cuts the design: pushed in from outside along its ray to the touching
+  // position (the flute and the shank, as every cutter location).
+  guard.touch = [&](const Vec3<S>& x) -> std::optional<Vec3<S>> {
+    if (design_proved_clear(x)) return std::nullopt;
+    if (overlap(x) <= ptol) return std::nullopt;
+    const Vec2<S> v(x.x() - centre.x(), x.y() - centre.y());
+    const S rho = v.norm();
+    if (!(rho > S(0))) return std::nullopt;
+    const Vec2<S> d = v / rho;
+    const Vec2<S> from(centre + std::max(r_out, rho + S(1)) * d), to(x.x(), x.y());
+    const auto lam = push(from, to, x.z());
+    if (!lam) return std::nullopt;
+    const Vec2<S> c(from + *lam * (to - from));
+    return Vec3<S>(c.x(), c.y(), x.z());
+  };
   guard.depth = [&](const Vec3<S>& p) -> S {
     if (design_proved_clear(p)) return S(0);
     const S d = overlap(p);
@@ -597,6 +613,7 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
   dg.straight_links = b.straight_links();
   dg.lifted_links = b.lifted_links();
   dg.pulled_points += b.guarded_points();
+  dg.touched_chord_points = b.touched_points();
   const bool moves_ok = b.ok();
   const std::string move_failure = b.failure();
   b.finish(tp);
@@ -736,14 +753,15 @@ struct PreparationPlan {
 };
 
 /// Runs the analysis (tool axis, finishing line, tooth frame, occluso-axial split) on `prepared_S`
-/// and plans on its results. Throws InputError for inputs the analysis rejects (a closed mesh, no
-/// outward direction given and none suggested); infeasible plans come back with ok = false (a
-/// design far outside tooth size before the analysis runs).
+/// and fills the plan's inputs from it, without planning (`plan` holds only an early refusal: a
+/// design far outside tooth size is refused before the analysis, `plan.reason` set). Callers that
+/// derive the obstacles from the analysis (the scan without the target tooth above its finishing
+/// line) set `inputs.obstacles_S` and then call `plan_analysed`. Throws InputError for inputs the
+/// analysis rejects (a closed mesh, no outward direction given and none suggested).
 template <TriangleMesh M, class S = mesh_scalar_t<M>>
-PreparationPlan<S> plan_preparation(const M& prepared_S, const AnalysisInputs<S>& ai, const PlanOptions<S>& opt = {}) {
+PreparationPlan<S> analyse_preparation(const M& prepared_S, const AnalysisInputs<S>& ai, const PlanOptions<S>& opt = {}) {
   PreparationPlan<S> out;
   auto& an = out.analysis;
-  // A design far outside tooth size is refused before the analysis.
   out.plan.diagnostics.design_size_mm = S(planning::detail::largest_extent(prepared_S));
   if (const auto why = planning::detail::size_problem(double(out.plan.diagnostics.design_size_mm), double(opt.min_design_size_mm),
                                                       double(opt.max_design_size_mm))) {
@@ -784,9 +802,29 @@ PreparationPlan<S> plan_preparation(const M& prepared_S, const AnalysisInputs<S>
       zt = std::max(zt, (X_TS * Vec3<S>(ai.unprepared_S->V.row(i).transpose())).z());
     in.stock_top_z_T = zt;
   }
-  out.plan = plan_preparation(prepared_S, in, opt);
-  if (is_posterior(ai.tooth) && !(an.occlusal_axial && an.occlusal_axial->found) && !out.plan.ok)
-    out.plan.reason = "the occluso-axial separation found no loop: " + out.plan.reason;
+  return out;
+}
+
+/// Plans an analysed preparation (from `analyse_preparation`) on its inputs; an early refusal
+/// stays as it is.
+template <TriangleMesh M, class S = mesh_scalar_t<M>>
+void plan_analysed(const M& prepared_S, PreparationPlan<S>& pp, const PlanOptions<S>& opt = {}) {
+  if (!pp.plan.reason.empty()) return;
+  pp.plan = plan_preparation(prepared_S, pp.inputs, opt);
+  const auto& an = pp.analysis;
+  if (is_posterior(pp.inputs.tooth) && !(an.occlusal_axial && an.occlusal_axial->found) && !pp.plan.ok)
+    pp.plan.reason = "the occluso-axial separation found no loop: " + pp.plan.reason;
+}
+
+/// Runs the analysis (tool axis, finishing line, tooth frame, occluso-axial split) on `prepared_S`
+/// and plans on its results (`analyse_preparation` then `plan_analysed`). Throws InputError for
+/// inputs the analysis rejects (a closed mesh, no outward direction given and none suggested);
+/// infeasible plans come back with ok = false (a design far outside tooth size before the analysis
+/// runs).
+template <TriangleMesh M, class S = mesh_scalar_t<M>>
+PreparationPlan<S> plan_preparation(const M& prepared_S, const AnalysisInputs<S>& ai, const PlanOptions<S>& opt = {}) {
+  PreparationPlan<S> out = analyse_preparation(prepared_S, ai, opt);
+  plan_analysed(prepared_S, out, opt);
   return out;
 }
 
