@@ -110,7 +110,11 @@ class PathBuilder {
                                            : ProtectionCause::footprint;
     if (d > step_) {
       // Inserted points, refined until the guard's moves leave no gap above the step.
-      for (int n = int(std::ceil(double(d / step_) - 1e-12)), round = 0;; n *= 2, ++round) {
+      // Touched chord points that cannot be refined to the step (the design's boundary jumps
+      // between them) are given up: the move is refined again without them.
+      const int n0 = int(std::ceil(double(d / step_) - 1e-12));
+      bool use_touch = true;
+      for (int n = n0, round = 0;; ++round) {
         std::vector<PlannedPoint<S>> ins;
         ins.reserve(std::size_t(n));
         bool good = true;
@@ -123,8 +127,10 @@ class PathBuilder {
             if (z) x.z() = *z;
             on_design = bool(z);
           }
-          if (!drop && guard_ && guard_->touch) {
-            if (const auto t = guard_->touch(x)) {
+          if (use_touch && !drop && guard_ && guard_->touch) {
+            // Within the step of where it was (a chord cutting the design by more than that is
+            // no chordal error: it is left as it is, for the gate to see).
+            if (const auto t = guard_->touch(x); t && (*t - x).norm() <= step_) {
               x = *t;
               on_design = true;
               ++touched;
@@ -160,12 +166,19 @@ class PathBuilder {
           prev = r.p;
         }
         within = within && (q - prev).norm() <= step_ * (S(1) + S(1e-9));
+        if (!within && good && round >= 2 && touched > 0 && use_touch) {
+          use_touch = false;
+          n = n0;
+          round = -1;
+          continue;
+        }
         if (within || round >= 5 || !good) {
           guarded_ += moved;
           touched_ += touched;
           for (const auto& r : ins) push(r.p, seg, layer, r.contact, r.penetration_mm, r.cause);
           break;
         }
+        n *= 2;
       }
     }
     push(q, seg, layer, contact, penetration_mm, cause);
