@@ -4,18 +4,23 @@
 /// verifying that a CL touches without gouging.
 ///
 /// Measure (radial depth): for the cutter with tip at cl (axis +z of the tool frame), a mesh point q at
-/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside the flute iff
-/// tol < h ≤ L and ρ < R(h); its depth is R(h) − ρ. The result is the maximum depth over the mesh, 0 when
-/// nothing is inside (touching gives 0). This is the Euclidean penetration for a cylinder's flank, and
-/// within a factor cos α of it for cones; material lying under a flat tip counts from h > tol.length_mm
+/// height h = q_z − cl_z above the tip and horizontal distance ρ from the axis lies inside a cutter
+/// part spanning [h0, h1] iff h0 + tol < h ≤ h1 and ρ < R(h); its depth is R(h) − ρ. The cutter's
+/// parts reach up to H = `length()` (the flute and any shank). The result is the maximum depth over
+/// the mesh, 0 when nothing is inside (touching gives 0: material level with the flat tip, or with
+/// the lower face of a shank wider than the flute, only touches). This is the Euclidean penetration
+/// for a cylinder's flank, and within a factor cos α of it for cones; material lying under a flat tip
+/// counts from h > tol.length_mm
 /// on with its radial depth (so a flat tip lowered into a floor reports about its radius: the floor is
 /// well inside, not grazed). Method: per triangle, the cross-section at height h is a segment; the depth
-/// of its nearest point to the axis is concave in h and is maximised by golden-section search
-/// (~1e-15 relative in double); horizontal triangles use the exact point–triangle distance.
+/// of its nearest point to the axis is concave in h within each cutter part and is maximised there by
+/// golden-section search (~1e-15 relative in double); horizontal triangles use the exact
+/// point–triangle distance.
 
 #include <algorithm>
 #include <cmath>
 
+#include "toothprep/contact/clearance.hpp"
 #include "toothprep/contact/drop_cutter.hpp"
 
 namespace toothprep {
@@ -63,23 +68,37 @@ inline S section_distance(const std::array<Vec3<S>, 3>& v, S h) {
   return best;
 }
 
+/// The depth of one triangle (local to cl) inside the cutter; parts that cannot beat `floor` (their
+/// radius minus the piece's distance from the axis) are skipped.
 template <Cutter C>
 inline typename C::Scalar face_overlap_depth(const C& cutter, const std::array<Vec3<typename C::Scalar>, 3>& v,
-                                             const Tolerances<typename C::Scalar>& tol) {
+                                             const Tolerances<typename C::Scalar>& tol, typename C::Scalar floor = 0) {
   using S = typename C::Scalar;
-  const S L = cutter.flute_length();
   const S zlo = std::min({v[0].z(), v[1].z(), v[2].z()}), zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
-  const S lo = std::max(zlo, tol.length_mm), hi = std::min(zhi, L);
-  if (!(lo <= hi)) return S(0);
-  if (zlo == zhi) {  // horizontal triangle
-    const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
-    return std::max(S(0), cutter.radius_at_height(zlo) - d);
-  }
-  auto depth = [&](S h) { return cutter.radius_at_height(h) - section_distance(v, h); };
-  S best = std::max(depth(lo), depth(hi));
-  if (hi > lo) {
-    const S h = golden_min<S>([&](S x) { return -depth(x); }, lo, hi);
-    best = std::max(best, depth(h));
+  S best = floor;
+  // Part by part: within one part R(h) is concave and the section's distance convex, so the depth is
+  // concave there (a shank wider than the flute makes R jump at the flute's top).
+  for (const CutterPart<S>& part : cutter.parts()) {
+    // Material level with a part's lower face (the flat tip, the shank's face over a thinner flute)
+    // touches it; it is inside from tol above on.
+    const S lo = std::max(zlo, part.h0 + tol.length_mm), hi = std::min(zhi, part.h1);
+    if (!(lo <= hi)) continue;
+    // Exact bound: no point of the triangle's piece within the part's heights is deeper than the
+    // part's largest radius minus the piece's distance from the axis; most faces of the query box
+    // are out of reach, and once a deep face is found most of the rest cannot beat it.
+    const S r_part = std::max(part.radius(part.h0), part.radius(part.h1));
+    if (!(r_part - clipped_triangle_distance(v, lo, hi) > best)) continue;
+    if (zlo == zhi) {  // horizontal triangle
+      const S d = dist_point_triangle_2d<S>(Vec2<S>::Zero(), v[0].template head<2>(), v[1].template head<2>(), v[2].template head<2>());
+      best = std::max(best, part.radius(zlo) - d);
+      continue;
+    }
+    auto depth = [&](S h) { return part.radius(h) - section_distance(v, h); };
+    best = std::max({best, depth(lo), depth(hi)});
+    if (hi > lo) {
+      const S h = golden_min<S>([&](S x) { return -depth(x); }, lo, hi);
+      best = std::max(best, depth(h));
+    }
   }
   return std::max(S(0), best);
 }
@@ -93,13 +112,26 @@ typename C::Scalar cutter_overlap_depth(const C& cutter, const ContactMesh<typen
                                         const Tolerances<typename C::Scalar>& tol = Tolerances<typename C::Scalar>::for_scalar()) {
   using S = typename C::Scalar;
   const S R = cutter.max_radius();
-  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z()), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.flute_length()));
+  S hmin = cutter.length();
+  for (const CutterPart<S>& part : cutter.parts()) hmin = std::min(hmin, part.h0);
+  const Eigen::AlignedBox<S, 3> box(Vec3<S>(cl.x() - R, cl.y() - R, cl.z() + hmin), Vec3<S>(cl.x() + R, cl.y() + R, cl.z() + cutter.length()));
   S best = 0;
-  cmesh.tree().visit_box(box, [&](int f) {
-    const auto& fc = cmesh.faces()[static_cast<std::size_t>(cmesh.position_of(f))];
-    const std::array<Vec3<S>, 3> v{Vec3<S>(fc.a - cl), Vec3<S>(fc.b - cl), Vec3<S>(fc.c - cl)};
-    best = std::max(best, detail::face_overlap_depth(cutter, v, tol));
-  });
+  // No depth exceeds the largest radius (the axis inside the material): stop there.
+  const std::array<S, 3> lo{box.min().x(), box.min().y(), box.min().z()}, hi{box.max().x(), box.max().y(), box.max().z()};
+  auto meets = [&](const auto& n) {
+    for (int k = 0; k < 3; ++k)
+      if (S(n.hi[std::size_t(k)]) < lo[std::size_t(k)] || S(n.lo[std::size_t(k)]) > hi[std::size_t(k)]) return false;
+    return true;
+  };
+  const auto& faces = cmesh.faces();
+  const auto& boxes = cmesh.face_boxes();
+  cmesh.tree().visit([&](const auto& n) { return best < R && meets(n); },
+                     [&](int i) {
+                       if (!(best < R) || !meets(boxes[static_cast<std::size_t>(i)])) return;
+                       const auto& fc = faces[static_cast<std::size_t>(i)];
+                       const std::array<Vec3<S>, 3> v{Vec3<S>(fc.a - cl), Vec3<S>(fc.b - cl), Vec3<S>(fc.c - cl)};
+                       best = std::max(best, detail::face_overlap_depth(cutter, v, tol, best));
+                     });
   return best;
 }
 
