@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
+#include <utility>
 #include <random>
 #include <vector>
 
@@ -119,6 +122,62 @@ inline double mesh_gap(const TriMesh<double>& A, const TriMesh<double>& B) {
     }
   }
   return best;
+}
+
+/// Do two triangles intersect (share a point)? Separating-axis test over the two normals, the nine edge
+/// cross products and the six in-plane edge normals (which separate coplanar triangles); intervals that
+/// merely touch (within `eps`) count as separated.
+inline bool triangles_intersect(const V3 (&a)[3], const V3 (&b)[3], double eps = 1e-12) {
+  const V3 ea[3] = {a[1] - a[0], a[2] - a[1], a[0] - a[2]}, eb[3] = {b[1] - b[0], b[2] - b[1], b[0] - b[2]};
+  const V3 na = ea[0].cross(ea[1]), nb = eb[0].cross(eb[1]);
+  std::vector<V3> axes = {na, nb};
+  for (const V3& u : ea)
+    for (const V3& v : eb) axes.push_back(u.cross(v));
+  for (const V3& u : ea) axes.push_back(na.cross(u));
+  for (const V3& v : eb) axes.push_back(nb.cross(v));
+  for (const V3& ax : axes) {
+    const double n = ax.norm();
+    if (n < 1e-14) continue;
+    const V3 u = ax / n;
+    double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+    for (int k = 0; k < 3; ++k) {
+      amin = std::min(amin, u.dot(a[k])), amax = std::max(amax, u.dot(a[k]));
+      bmin = std::min(bmin, u.dot(b[k])), bmax = std::max(bmax, u.dot(b[k]));
+    }
+    if (amax <= bmin + eps || bmax <= amin + eps) return false;
+  }
+  return true;
+}
+
+/// Pairs of faces of `m` that share no vertex and intersect (brute force over a uniform grid of face
+/// boxes, cell `cell_mm`); at most `limit` pairs are returned.
+inline std::vector<std::pair<int, int>> self_intersections(const TriMesh<double>& m, double cell_mm, std::size_t limit = 20) {
+  std::map<std::array<long, 3>, std::vector<int>> grid;
+  std::vector<Eigen::AlignedBox3d> box(std::size_t(m.F.rows()));
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) box[std::size_t(f)].extend(vtx(m, int(f), k));
+    const Eigen::Vector3d lo = box[std::size_t(f)].min() / cell_mm, hi = box[std::size_t(f)].max() / cell_mm;
+    for (long x = long(std::floor(lo.x())); x <= long(std::floor(hi.x())); ++x)
+      for (long y = long(std::floor(lo.y())); y <= long(std::floor(hi.y())); ++y)
+        for (long z = long(std::floor(lo.z())); z <= long(std::floor(hi.z())); ++z) grid[{x, y, z}].push_back(int(f));
+  }
+  std::set<std::pair<int, int>> seen;
+  std::vector<std::pair<int, int>> out;
+  for (const auto& [cell, fs] : grid)
+    for (std::size_t i = 0; i < fs.size(); ++i)
+      for (std::size_t j = i + 1; j < fs.size(); ++j) {
+        const int f = std::min(fs[i], fs[j]), g = std::max(fs[i], fs[j]);
+        bool shared = false;
+        for (int k = 0; k < 3; ++k)
+          for (int l = 0; l < 3; ++l) shared = shared || m.F(f, k) == m.F(g, l);
+        if (shared || !box[std::size_t(f)].intersects(box[std::size_t(g)]) || !seen.insert({f, g}).second) continue;
+        const V3 a[3] = {vtx(m, f, 0), vtx(m, f, 1), vtx(m, f, 2)}, b[3] = {vtx(m, g, 0), vtx(m, g, 1), vtx(m, g, 2)};
+        if (triangles_intersect(a, b)) {
+          out.emplace_back(f, g);
+          if (out.size() >= limit) return out;
+        }
+      }
+  return out;
 }
 
 /// Distance from a point to a segment-swept capsule axis (for the cheek test).

@@ -118,12 +118,25 @@ inline PhantomCase make_phantom(const PhantomOptions& opt) {
   detail::check_range(opt.resolution_mm, 0.005, 1.0, "resolution_mm");
   detail::check_range(opt.tilt_axis_deg, -360.0, 360.0, "tilt_axis_deg");
   if (!opt.X_ST.matrix().allFinite()) throw InputError("make_phantom: X_ST is not finite");
+  {
+    const bool ok_count = opt.root_count == 0 ||
+                          (opt.kind == ToothKind::molar && (opt.root_count == 2 || opt.root_count == 3)) ||
+                          (opt.kind == ToothKind::premolar && (opt.root_count == 1 || opt.root_count == 2)) ||
+                          (!is_posterior(opt.kind) && opt.root_count == 1);
+    if (!ok_count)
+      throw InputError("make_phantom: root_count = " + std::to_string(opt.root_count) + " is not possible for a " +
+                       std::string(to_string(opt.kind)) + " (0 = none; molar 2 or 3, premolar 1 or 2, canine and incisor 1)");
+    if (opt.root_length_mm != 0) detail::check_range(opt.root_length_mm, 8.0, 20.0, "root_length_mm");
+    if (opt.root_trunk_mm != 0) detail::check_range(opt.root_trunk_mm, 1.5, 10.0, "root_trunk_mm");
+  }
 
   const double deg = kPi / 180;
   const double h = opt.resolution_mm;
   const detail::ToothParams params = detail::draw_params(opt.kind, opt.seed, opt.shoulder_width_mm,
                                                          opt.convergence_deg / 2 * deg, opt.undercut_deg * deg);
-  detail::ToothMeshes tooth = detail::build_tooth(params, h, opt.gingiva);
+  const detail::RootParams roots =
+      detail::draw_root_params(opt.kind, opt.root_count, opt.root_length_mm, opt.root_trunk_mm, opt.seed);
+  detail::ToothMeshes tooth = detail::build_tooth(params, h, opt.gingiva, &roots);
 
   PhantomCase pc;
   pc.options = opt;
@@ -200,6 +213,13 @@ inline PhantomCase make_phantom(const PhantomOptions& opt) {
   pc.occlusal_axial_edge_S.resize(static_cast<Eigen::Index>(tooth.edge_vertices.size()), 3);
   for (std::size_t i = 0; i < tooth.edge_vertices.size(); ++i)
     pc.occlusal_axial_edge_S.row(static_cast<Eigen::Index>(i)) = pc.prepared.V.row(tooth.edge_vertices[i]);
+
+  pc.root_names = roots.names;
+  pc.root_trunk_mm = roots.count >= 2 ? roots.trunk_mm : 0.0;
+  for (std::size_t k = 0; k < tooth.root_apex.size(); ++k) {
+    pc.root_apex_S.push_back(pc.X_ST * tooth.root_apex[k]);
+    pc.root_length_mm.push_back(-tooth.root_apex[k].z());
+  }
 
   pc.scan = pc.unprepared;
   for (const auto& n : pc.neighbours) pc.scan = concatenate(pc.scan, n);

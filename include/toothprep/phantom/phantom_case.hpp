@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "toothprep/core/eigen_types.hpp"
@@ -47,6 +48,20 @@ struct PhantomOptions {
   /// Direction of the tilt axis in T's XY plane, degrees from +x towards +y. 90 (about y) tips the crown
   /// towards a neighbour (mesiodistal tipping, the common clinical case); 0 tips it bucco-lingually.
   double tilt_axis_deg = 90.0;
+  /// Roots of the unprepared tooth, which then is a whole tooth as a CBCT segmentation gives it (see
+  /// docs/phantom.md, "Roots"). 0: none, a 2.8–3.2 mm root stump (the default). Otherwise by kind:
+  /// molar 2 (lower: mesial and distal roots, a buccolingual furcation) or 3 (upper: mesiobuccal,
+  /// distobuccal, palatal); premolar 1, or 2 (buccal and lingual); canine and incisor 1.
+  /// Only the unprepared tooth changes, and only below its finishing line.
+  int root_count = 0;
+  /// Length of the longest root, from the cervical line (the lowest finishing-line point) to its apex
+  /// along −z of T. 0: by kind (molar 13, premolar 14, canine 15, incisor 12.5 mm, ±5 % seeded); else
+  /// exactly this, in [8, 20]. The other roots are 6–14 % shorter.
+  double root_length_mm = 0;
+  /// Multi-rooted teeth: from the cervical line down to the furcation. 0: by kind (molar 3.5, upper
+  /// molar 4, premolar 7 mm, ±10 % seeded); else exactly this, in [1.5, 10]. Every root must be at least
+  /// 3 mm longer than the trunk.
+  double root_trunk_mm = 0;
 };
 
 /// Face labels of `PhantomCase::prepared` (one per face), the generator's own segmentation.
@@ -97,6 +112,12 @@ struct PhantomCase {
   std::optional<CheekGeometry> cheek_geometry;   ///< present when `cheek` is
   /// Vertex ids of `prepared` lying on `occlusal_axial_edge_S` (row by row: the edge points are mesh vertices).
   std::vector<int> occlusal_axial_edge_vertices;
+
+  // Roots (root_count > 0), one entry per root in the order of `root_names`.
+  std::vector<std::string> root_names;       ///< e.g. "mesial", "distal"; "single" for one root
+  std::vector<Vec3<double>> root_apex_S;     ///< the apex: the lowest point of each root
+  std::vector<double> root_length_mm;        ///< cervical line (lowest finishing-line point) to apex, along −z of T
+  double root_trunk_mm = 0;                  ///< multi-rooted: cervical line to the furcation; else 0
 };
 
 }  // namespace toothprep::phantom

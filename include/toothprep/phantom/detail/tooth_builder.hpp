@@ -24,6 +24,7 @@
 #include "toothprep/mesh/tri_mesh.hpp"
 #include "toothprep/phantom/detail/grid.hpp"
 #include "toothprep/phantom/detail/random.hpp"
+#include "toothprep/phantom/detail/roots.hpp"
 
 namespace toothprep::phantom::detail {
 
@@ -209,6 +210,7 @@ struct ToothMeshes {
   std::vector<int> margin_vertices;  ///< prepared vertex ids of the finishing line, CCW from +z
   std::vector<int> edge_vertices;    ///< posterior: prepared vertex ids of the 45° line-angle row
   Vec3<double> origin_C = Vec3<double>::Zero();  ///< origin of T in the construction frame
+  std::vector<Vec3<double>> root_apex;           ///< with roots: each root's apex in T (sector order)
 };
 
 /// Anterior teeth: the incisal plane at the proximal ends leans this much more than the wall (rad), and
@@ -225,8 +227,10 @@ inline double cap_window(double s) {
   return 1 - smoothstep3((s - s0) / (1 - s0));
 }
 
-/// Builds one tooth. `h` = target edge length (mm). `want_gingiva` adds the band.
-inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva) {
+/// Builds one tooth. `h` = target edge length (mm). `want_gingiva` adds the band. With `roots` (count
+/// > 0) the unprepared tooth gets those roots below its finishing-line ring instead of the root stump;
+/// everything above that ring, and the prepared tooth and gingiva, are the same bit for bit.
+inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva, const RootParams* roots = nullptr) {
   const bool posterior = is_posterior(P.kind);
   const SupportCurve& M = P.margin;
 
@@ -620,43 +624,53 @@ inline ToothMeshes build_tooth(const ToothParams& P, double h, bool want_gingiva
   // --- Unprepared mesh: bottom cap, root, margin (shared with prepared), crown, occlusal cap. ---
   {
     GridBuilder g;
-    const double z_bot = z_fl_min - P.root_length;
-    const auto bottom_ring = ring_of([&](const Col& c) { return at(M.point(c.phi, P.root_inset), z_bot); });
-    Vec2<double> bc = Vec2<double>::Zero();
-    double bperim = 0, brad = 0;
-    for (int j = 0; j < N; ++j) {
-      bperim += (bottom_ring[static_cast<std::size_t>((j + 1) % N)] - bottom_ring[static_cast<std::size_t>(j)]).norm();
-      brad = std::max(brad, bottom_ring[static_cast<std::size_t>(j)].head<2>().norm());
-    }
-    const int n_b = std::max(2, static_cast<int>(std::ceil(brad / h)));
-    std::vector<int> prev = g.add_ring({shift({at(bc, z_bot)})});
-    for (int k = 1; k < n_b; ++k) {
-      const double s = static_cast<double>(k) / n_b;
-      const int stride = N / ring_count(s * bperim);
-      std::vector<Vec3<double>> r;
-      for (int j = 0; j < N; j += stride) r.push_back(at(s * bottom_ring[static_cast<std::size_t>(j)].head<2>(), z_bot));
-      const std::vector<int> cur = g.add_ring(shift(r));
-      g.strip(prev, cur, 0);
-      prev = cur;
-    }
-    {
-      const std::vector<int> cur = g.add_ring(shift(bottom_ring));
-      g.strip(prev, cur, 0);
-      prev = cur;
-    }
-    const int n_r = std::max(2, static_cast<int>(std::ceil((z_fl_max - z_bot) / h)));
-    for (int i = 1; i < n_r; ++i) {
-      const double t = static_cast<double>(i) / n_r;
-      const std::vector<int> cur = g.add_ring(shift(ring_of([&](const Col& c) {
-        return at(M.point(c.phi, P.root_inset * (1 - t)), z_bot + t * (c.z_fl - z_bot));
-      })));
-      g.strip(prev, cur, 0);
-      prev = cur;
-    }
-    {
-      const std::vector<int> cur = g.add_ring(shift(prows[0]));  // the finishing line, bit-identical
-      g.strip(prev, cur, 0);
-      prev = cur;
+    std::vector<int> prev;
+    if (roots && roots->count > 0) {
+      prev = g.add_ring(shift(prows[0]));  // the finishing line, bit-identical
+      std::vector<double> phis, zfl;
+      for (const Col& c : cols) phis.push_back(c.phi), zfl.push_back(c.z_fl);
+      const auto margin_point = [&](int j, double d) { return M.point(cols[static_cast<std::size_t>(j)].phi, d); };
+      const RootsBuilt rb = build_roots(g, prev, phis, margin_point, zfl, z_fl_min, origin, h, *roots);
+      for (const auto& a : rb.apex) out.root_apex.push_back(a - origin);
+    } else {
+      const double z_bot = z_fl_min - P.root_length;
+      const auto bottom_ring = ring_of([&](const Col& c) { return at(M.point(c.phi, P.root_inset), z_bot); });
+      Vec2<double> bc = Vec2<double>::Zero();
+      double bperim = 0, brad = 0;
+      for (int j = 0; j < N; ++j) {
+        bperim += (bottom_ring[static_cast<std::size_t>((j + 1) % N)] - bottom_ring[static_cast<std::size_t>(j)]).norm();
+        brad = std::max(brad, bottom_ring[static_cast<std::size_t>(j)].head<2>().norm());
+      }
+      const int n_b = std::max(2, static_cast<int>(std::ceil(brad / h)));
+      prev = g.add_ring({shift({at(bc, z_bot)})});
+      for (int k = 1; k < n_b; ++k) {
+        const double s = static_cast<double>(k) / n_b;
+        const int stride = N / ring_count(s * bperim);
+        std::vector<Vec3<double>> r;
+        for (int j = 0; j < N; j += stride) r.push_back(at(s * bottom_ring[static_cast<std::size_t>(j)].head<2>(), z_bot));
+        const std::vector<int> cur = g.add_ring(shift(r));
+        g.strip(prev, cur, 0);
+        prev = cur;
+      }
+      {
+        const std::vector<int> cur = g.add_ring(shift(bottom_ring));
+        g.strip(prev, cur, 0);
+        prev = cur;
+      }
+      const int n_r = std::max(2, static_cast<int>(std::ceil((z_fl_max - z_bot) / h)));
+      for (int i = 1; i < n_r; ++i) {
+        const double t = static_cast<double>(i) / n_r;
+        const std::vector<int> cur = g.add_ring(shift(ring_of([&](const Col& c) {
+          return at(M.point(c.phi, P.root_inset * (1 - t)), z_bot + t * (c.z_fl - z_bot));
+        })));
+        g.strip(prev, cur, 0);
+        prev = cur;
+      }
+      {
+        const std::vector<int> cur = g.add_ring(shift(prows[0]));  // the finishing line, bit-identical
+        g.strip(prev, cur, 0);
+        prev = cur;
+      }
     }
     for (const auto& row : urows_mid) {
       const std::vector<int> cur = g.add_ring(shift(row));
