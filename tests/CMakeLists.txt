@@ -19,6 +19,7 @@ foreach(module IN LISTS TOOTHPREP_TEST_MODULES)
   target_compile_definitions(test_${module} PRIVATE TOOTHPREP_TEST_DATA="${TOOTHPREP_TEST_DATA}")
   gtest_discover_tests(test_${module} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
+add_subdirectory(arch)
 
 # The consumer project: install this build into a scratch prefix and build tests/package against it.
 add_test(NAME package_consumer
