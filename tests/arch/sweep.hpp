@@ -74,14 +74,19 @@ inline SafetyCheck named_check(std::string name) {
 
 struct InterimSafetyVerdict {
   std::vector<SafetyCheck> checks;
+  std::vector<std::string> not_checked;   ///< checks skipped because earlier ones already refused the plan
   bool safe() const {
-    return std::all_of(checks.begin(), checks.end(), [](const SafetyCheck& c) { return c.pass; });
+    return not_checked.empty() && std::all_of(checks.begin(), checks.end(), [](const SafetyCheck& c) { return c.pass; });
   }
   /// The failing checks' details, joined by "; " (empty when safe).
   std::string reasons() const {
     std::string r;
     for (const auto& c : checks)
       if (!c.pass) r += (r.empty() ? "" : "; ") + c.detail;
+    if (r.empty() && !not_checked.empty()) {
+      r = "not checked:";
+      for (const auto& n : not_checked) r += " " + n;
+    }
     return r;
   }
   const SafetyCheck* find(const std::string& name) const {
@@ -222,6 +227,7 @@ struct PartClearances {
   /// whole path was not checked, so `min_mm` is an upper bound and `violations` an estimate).
   std::vector<char> sampled;
   std::size_t gaps = 0;                 ///< steps where tunnelling was possible (resampling needed)
+  bool checked = true;                  ///< false: not run (the plan was refused before)
 };
 
 namespace detail {
@@ -339,6 +345,10 @@ inline InterimSafetyVerdict interim_plan_safety(const GateInputs& in, const Desi
   v.checks = {links, gouge, shank};
 
   for (bool bur : {true, false}) {
+    if (!clear.checked) {
+      v.not_checked.push_back(bur ? "bur clearance" : "handpiece clearance");
+      continue;
+    }
     SafetyCheck c = named_check(bur ? "bur clearance" : "handpiece clearance");
     const double lim = bur ? th.bur_clearance_mm : th.handpiece_clearance_mm;
     c.worst = std::numeric_limits<double>::infinity();
@@ -359,7 +369,7 @@ inline InterimSafetyVerdict interim_plan_safety(const GateInputs& in, const Desi
   // Between two poses a part may tunnel through a thin obstacle only if it moved further than its two
   // clearances: with the clearances above held that cannot happen at 0.05 mm steps, so this matters
   // (and is reported) only when both clearance checks pass.
-  if (clear.gaps > 0 && v.find("bur clearance")->pass && v.find("handpiece clearance")->pass) {
+  if (clear.checked && clear.gaps > 0 && v.find("bur clearance")->pass && v.find("handpiece clearance")->pass) {
     SafetyCheck c = named_check("clearance sampling");
     c.pass = false;
     c.count = clear.gaps;
@@ -380,6 +390,7 @@ inline InterimSafetyVerdict interim_plan_safety(const GateInputs& in, const Desi
                             std::to_string(r.num_jumps) + " joint jumps)";
     v.checks.push_back(c);
   }
+  if (!in.neighbour_intersection_mm3) v.not_checked.push_back("neighbour intersection");
   if (in.neighbour_intersection_mm3) {
     SafetyCheck c = named_check("neighbour intersection");
     c.worst = *in.neighbour_intersection_mm3;
@@ -412,6 +423,9 @@ struct SweepOptions {
   PlanOptions<double> plan = {};                  ///< the CLI's defaults unless changed
   GateThresholds gate = {};
   bool simulate = true;
+  /// Skip the costly stages (FCL clearances, simulation, deviation) once a cheaper check has refused
+  /// the plan: the row then names the refusal but lacks those figures (the arch test runs so).
+  bool stop_at_first_refusal = false;
   double simulation_resolution_mm = 0.05;
   std::size_t deviation_samples = 20000;
   int threads = 2;
@@ -579,12 +593,22 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
     // 5. The verdict's figures.
     const DesignContact contact = design_contact(tp, design, hp, opt.gate, opt.threads);
     split(row.contact_s);
-    const PartClearances clear = part_clearances(tp, c.rest_S, design, hp, opt.gate);
+    const bool refused_cheaply = !contact.flute_noncutting.points.empty() || !contact.flute_cutting.points.empty() ||
+                                 !contact.shank.points.empty() || !reach.ok();
+    PartClearances clear;
+    if (opt.stop_at_first_refusal && refused_cheaply) clear.checked = false;
+    else clear = part_clearances(tp, c.rest_S, design, hp, opt.gate);
     split(row.fcl_s);
+    const auto cleared = [&] {
+      if (!clear.checked) return false;
+      for (std::size_t k = 0; k < clear.part.size(); ++k)
+        if (clear.violations[k] > 0) return false;
+      return true;
+    };
 
     // 6. Simulation and deviation.
     std::optional<double> nb_mm3;
-    if (opt.simulate) {
+    if (opt.simulate && !(opt.stop_at_first_refusal && (refused_cheaply || !cleared()))) {
       simulation::SimulationOptions<double> so;
       so.resolution_mm = opt.simulation_resolution_mm;
       so.threads = opt.threads;

@@ -1,0 +1,89 @@
+// Every phantom kind at every tilt, planned and simulated: molar, premolar, canine and incisor with the
+// crown tipped 0, 12 and 25° against its neighbours (mesiodistally), planned on the true design through
+// the analysis (tool axis, finishing line, tooth frame; the true outward direction given) and swept
+// through the unprepared tooth. The swept bur must leave the neighbours untouched, and the simulated
+// prepared tooth must match the design within the bounds the molar plan meets
+// (phantom_plan_test.cpp), away from the protection points.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "toothprep/phantom/make_phantom.hpp"
+#include "toothprep/planning/plan_preparation.hpp"
+#include "toothprep/simulation.hpp"
+
+using namespace toothprep;
+using namespace toothprep::simulation;
+
+namespace {
+
+struct KindTilt {
+  ToothKind kind;
+  double tilt_deg;
+};
+
+std::vector<KindTilt> all_cases() {
+  std::vector<KindTilt> v;
+  for (ToothKind k : {ToothKind::molar, ToothKind::premolar, ToothKind::canine, ToothKind::incisor})
+    for (double t : {0.0, 12.0, 25.0}) v.push_back({k, t});
+  return v;
+}
+
+// Bounds on the in-situ deviation of the simulated prepared tooth from the design (mm), samples within
+// r + 0.3 mm of a protection point's tip left out: RMSE and 90th percentile of |error| as the molar
+// plan meets them, and no over-reduction deeper than 0.05 mm (a dexel and the sweep tolerance).
+constexpr double kRmseMm = 0.03, kP90Mm = 0.05, kOverReductionMm = 0.05;
+
+class PhantomKindTilt : public testing::TestWithParam<KindTilt> {};
+
+TEST_P(PhantomKindTilt, SimulatedMatchesDesignAndSparesTheNeighbours) {
+  const KindTilt& kt = GetParam();
+  phantom::PhantomOptions po;
+  po.kind = kt.kind;
+  po.tilt_deg = kt.tilt_deg;
+  po.resolution_mm = 0.3;
+  const auto pc = phantom::make_phantom(po);
+
+  // The planning tests' coarse density (120 directions, 0.3 mm layers and step-over).
+  AnalysisInputs<double> ai;
+  ai.tooth = kt.kind;
+  ai.outward_S = pc.outward_S;
+  ai.unprepared_S = &pc.unprepared;
+  PlanOptions<double> o;
+  o.rays.num_directions = 120;
+  o.axial.max_layer_step_mm = 0.3;
+  o.occlusal.step_over_mm = 0.3;
+  o.occlusal.transition_layers = 2;
+  o.prefinishing.depth_per_layer_mm = 1.0;
+  const auto pp = plan_preparation(pc.prepared, ai, o);
+  ASSERT_TRUE(pp.plan.ok) << pp.plan.reason;
+  const auto& tp = pp.plan.toolpath;
+
+  const auto sim = simulate_preparation(tp, pc.unprepared, pc.neighbours, SimulationOptions<double>{.resolution_mm = 0.04});
+  EXPECT_EQ(sim.volume.inconsistent_rows, 0u);
+  ASSERT_TRUE(sim.removal.neighbours_checked);
+  EXPECT_EQ(sim.removal.neighbour_intersection_mm3, 0.0) << sim.removal.neighbour_contact_points.size() << " points enter a neighbour";
+  EXPECT_GT(sim.removal.removed_total_mm3, 20.0);
+
+  EvaluationOptions<double> eo;
+  eo.sampling.samples = 8000;
+  for (const auto& p : tp.protection_points) eo.deviation.exclude_points.push_back(tp.p_S(p.index));
+  eo.deviation.exclude_radius_mm = tp.cutter.radius_mm + 0.3;
+  const auto rep = evaluate_deviation<double>(pc.prepared, sim.prepared_T, tp.X_ST.inverse(), eo);
+  const auto& st = rep.in_situ.stats;
+  std::cout << to_string(kt.kind) << " tilt " << kt.tilt_deg << ": " << tp.points.size() << " points, " << tp.protection_points.size()
+            << " protection points; in situ RMSE " << st.rmse_mm << " P90 " << st.p90_abs_mm << " min " << st.min_mm << " max "
+            << st.max_mm << "; best fit RMSE " << rep.best_fit.stats.rmse_mm << "; neighbours "
+            << sim.removal.neighbour_intersection_mm3 << " mm3" << std::endl;
+  EXPECT_GT(st.count, 4000u) << "most samples away from protection points";
+  EXPECT_LE(st.rmse_mm, kRmseMm);
+  EXPECT_LE(st.p90_abs_mm, kP90Mm);
+  EXPECT_GE(st.min_mm, -kOverReductionMm) << "over-reduction: the bur cut the design";
+  EXPECT_LE(rep.best_fit.stats.rmse_mm, st.rmse_mm + 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(KindsAndTilts, PhantomKindTilt, testing::ValuesIn(all_cases()), [](const testing::TestParamInfo<KindTilt>& i) {
+  return std::string(to_string(i.param.kind)) + "_tilt" + std::to_string(int(i.param.tilt_deg));
+});
+
+}  // namespace
