@@ -1,12 +1,11 @@
 // The arch sweep: every tooth of both bundled real arches (tests/data/real/sjtu-case0-arch, numbered by
 // label_dental_arch) designed between its real neighbours with the rest of its arch as the scan, and
 // phantom whole teeth with roots of every kind, run through design → plan → yaw framing → UR3e
-// reachability → simulation → deviation (tests/arch/sweep.hpp). For each tooth, either the plan passes
-// the safety verdict — and then, checked here figure by figure, the simulated bur leaves the neighbours
-// untouched, no entry/link/exit point and no shank position lies inside the design, the bur keeps its
-// clearance from the scan outside the target, the handpiece its own, and the robot reaches every pose —
-// or the tooth is refused with a reason. No accepted plan may be unsafe; every molar and premolar
-// must plan.
+// reachability → the library's safety gate (safety::plan_safety on the CLI's obstacles) → simulation →
+// deviation (tests/arch/sweep.hpp). For each tooth, either the plan passes the gate — and then,
+// independently of the gate, the simulated bur removes 0 mm³ of the neighbours, and the gate's own
+// figures meet their thresholds — or the tooth is refused with a reason. No accepted plan may be
+// unsafe; every molar and premolar must plan (the failure names the tooth, the stage and the reason).
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -19,32 +18,46 @@ namespace {
 using namespace toothprep;
 using namespace toothprep::sweep;
 
-/// The figures of an accepted plan, each against its threshold (independent of how `accepted` was
-/// decided, so a replacement of the verdict is held to the same facts).
-void expect_safe_if_accepted(const SweepRow& r, const GateThresholds& g) {
+/// An accepted plan held to the facts: every gate check passed with its value on the right side of its
+/// threshold, the path reachable, and the simulation (which the gate does not run) leaving the
+/// neighbours untouched. A refused tooth must name its reason.
+void expect_safe_if_accepted(const SweepRow& r, const safety::PlanSafetyOptions& g) {
   std::cout << row_line(r) << std::endl;
   ASSERT_FALSE(r.stage.empty());
   if (!r.accepted) {
     EXPECT_FALSE(r.reason.empty()) << r.name << ": refused without a reason";
+    if (r.gated) {
+      EXPECT_FALSE(r.gate.blocking().empty()) << r.name << ": refused by the gate, yet no check blocks";
+    }
     return;
   }
-  EXPECT_TRUE(r.simulated) << r.name;
-  EXPECT_EQ(r.neighbour_intersection_mm3, 0.0) << r.name << ": the simulated bur cuts the neighbours";
-  EXPECT_EQ(r.noncutting_under_design, 0u) << r.name << ": non-cutting moves pass under the design (up to "
-                                             << r.noncutting_max_depth_mm << " mm)";
-  EXPECT_EQ(r.gouging_points, 0u) << r.name << ": cutting points gouge the design (up to " << r.max_gouge_mm << " mm)";
-  EXPECT_EQ(r.shank_on_design, 0u) << r.name << ": the shank enters the design";
-  EXPECT_GE(r.min_bur_clearance_mm, g.bur_clearance_mm) << r.name << ": bur clearance to the scan outside the target";
+  ASSERT_TRUE(r.gated) << r.name;
+  for (const auto& c : r.gate.checks) {
+    EXPECT_TRUE(c.passed()) << r.name << ": " << c.id << " " << c.message;
+    EXPECT_TRUE(c.upper_limit ? c.value <= c.threshold : c.value >= c.threshold)
+        << r.name << ": " << c.id << " passed with " << c.value << " against " << c.threshold;
+  }
+  EXPECT_GE(r.min_bur_clearance_mm, g.bur_clearance_mm) << r.name << ": bur clearance to the obstacles";
   EXPECT_GE(r.min_handpiece_clearance_mm, g.handpiece_clearance_mm) << r.name << ": handpiece clearance";
   EXPECT_TRUE(r.reachable) << r.name;
   EXPECT_GT(r.points, 0u);
   EXPECT_GT(r.planned_time_s, 0.0);
+  ASSERT_TRUE(r.simulated) << r.name;
+  EXPECT_EQ(r.neighbour_intersection_mm3, 0.0) << r.name << ": passed the gate, yet the simulated bur cuts "
+                                               << r.neighbour_intersection_mm3 << " mm³ of the neighbours";
 }
 
 void expect_posterior_plans(const SweepRow& r) {
   if (is_posterior(r.kind)) {
     EXPECT_TRUE(r.accepted) << r.name << " (" << to_string(r.kind) << ") must plan; refused at " << r.stage << ": " << r.reason;
   }
+}
+
+/// The arch test's options: the sweep's, without simulating a plan the gate refused.
+SweepOptions arch_options() {
+  SweepOptions o = sweep_options();
+  o.stop_at_first_refusal = true;
+  return o;
 }
 
 class RealArchTooth : public testing::TestWithParam<int> {};
@@ -54,7 +67,7 @@ TEST_P(RealArchTooth, PlansSafelyOrIsRefused) {
   const SweepCase c = real_case(arches, GetParam());
   ASSERT_EQ(c.kind, fdi_tooth_kind(GetParam()));
   ASSERT_FALSE(c.neighbours_S.empty());
-  const SweepOptions opt = sweep_options();
+  const SweepOptions opt = arch_options();
   const SweepRow r = run_sweep_case(c, opt);
   expect_safe_if_accepted(r, opt.gate);
   expect_posterior_plans(r);
@@ -68,7 +81,7 @@ class PhantomWholeTooth : public testing::TestWithParam<WholeTooth> {};
 TEST_P(PhantomWholeTooth, PlansSafelyOrIsRefused) {
   const auto pc = make_whole_tooth(GetParam());
   ASSERT_EQ(int(pc.root_apex_S.size()), GetParam().roots);
-  const SweepOptions opt = sweep_options();
+  const SweepOptions opt = arch_options();
   const SweepRow r = run_sweep_case(phantom_case(pc, whole_tooth_name(GetParam()), false), opt);
   expect_safe_if_accepted(r, opt.gate);
   expect_posterior_plans(r);
@@ -91,17 +104,24 @@ TEST(ArchSweepCases, BothArchesHoldFourteenNumberedCrowns) {
   }
 }
 
-// The verdict refuses what it must: a path whose link dives through the design, and a path whose bur
-// runs through a neighbour, built by hand on the phantom molar (so the checks cannot pass vacuously).
+// The harness's verdict refuses what it must: on the phantom molar's obstacles as the harness builds
+// them (case_obstacles), a hand-made link diving through the design, the same points as cutting moves,
+// and a bur sitting inside the distal neighbour are each blocked by the gate with the right check (so
+// neither the obstacle scene nor the verdict can pass vacuously).
 TEST(ArchSweepVerdict, RefusesLinksUnderTheDesignAndBurInTheNeighbour) {
   phantom::PhantomOptions po;
   po.resolution_mm = 0.3;
   const auto pc = phantom::make_phantom(po);
   const SweepCase c = phantom_case(pc, "phantom molar", true);
+  const TriMesh<double> scan = concatenate(c.unprepared_S, c.rest_S);
+  const TriMesh<double> neighbours = concatenate(pc.neighbours[0], pc.neighbours[1]);
+  const auto ob = case_obstacles(scan, c.unprepared_S, neighbours, pc.finishing_line_S, pc.X_ST);
+  ASSERT_TRUE(ob.any);
+  EXPECT_GT(ob.obstacles.num_removed, 0u) << "the target's crown is told apart in the scan";
   Toolpath<double> tp;
   tp.X_ST = pc.X_ST;
-  // A vertical link through the middle of the stump, from 8 mm above the margin's lowest point down to
-  // 1 mm below it (the shank, 4–9 mm above the tip, then reaches into the occlusal table too).
+  // A vertical link through the middle of the stump, from 8 mm above the tooth frame's origin down to
+  // 1 mm below it (the shank, above the 4 mm flutes, then reaches into the occlusal table too).
   for (int i = 0; i <= 180; ++i) {
     ToolpathPoint<double> p;
     p.p_T = Vec3<double>(0, 0, 8.0 - 0.05 * i);
@@ -110,38 +130,31 @@ TEST(ArchSweepVerdict, RefusesLinksUnderTheDesignAndBurInTheNeighbour) {
     tp.points.push_back(p);
   }
   pose::yaw_frame(tp);
-  auto hp = pose::default_handpiece();
-  const DesignContact dc = design_contact(tp, pc.prepared, hp, GateThresholds{});
-  const PartClearances cl = part_clearances(tp, c.rest_S, pc.prepared, hp, GateThresholds{});
-  pose::ReachabilityReport<double> reach;   // empty report: reachable
-  GateInputs gi;
-  gi.path = &tp;
-  gi.design_S = &pc.prepared;
-  gi.obstacles_S = &c.rest_S;
-  gi.handpiece = &hp;
-  gi.reach = &reach;
-  gi.neighbour_intersection_mm3 = 0.0;
-  auto v = interim_plan_safety(gi, dc, cl);
+  const auto hp = pose::default_handpiece();
+  auto v = safety::plan_safety(pc.prepared, tp, &ob.obstacles, hp, nullptr);
   EXPECT_FALSE(v.safe());
-  ASSERT_NE(v.find("non-cutting moves under the design"), nullptr);
-  EXPECT_FALSE(v.find("non-cutting moves under the design")->pass);
-  EXPECT_GT(v.find("non-cutting moves under the design")->worst, 0.4);   // the flute (r = 0.5) wholly inside
-  EXPECT_TRUE(v.find("bur clearance")->pass) << v.find("bur clearance")->detail;
-  // The same points as cutting moves gouge the design; the shank enters it too.
+  ASSERT_NE(v.find(safety::check_id::non_cutting_moves), nullptr);
+  EXPECT_EQ(v.find(safety::check_id::non_cutting_moves)->status, safety::CheckStatus::failed);
+  EXPECT_GT(v.find(safety::check_id::non_cutting_moves)->value, 0.4);   // the flute (r = 0.5) wholly inside
+  EXPECT_EQ(v.find(safety::check_id::reachable)->status, safety::CheckStatus::not_checked);
+  EXPECT_NE(gate_reasons(v).find("non_cutting_moves"), std::string::npos) << gate_reasons(v);
+  // The same points as cutting moves cut the design deeper than any protection depth; the shank enters it too.
   for (auto& p : tp.points) p.segment = Segment::axial;
-  v = interim_plan_safety(gi, design_contact(tp, pc.prepared, hp, GateThresholds{}), cl);
-  EXPECT_FALSE(v.find("cutting points gouging the design")->pass);
-  EXPECT_FALSE(v.find("shank on the design")->pass);
-  // Moved into the distal neighbour (+x of T, past the tooth), at the contact's height: the bur check fails.
+  v = safety::plan_safety(pc.prepared, tp, &ob.obstacles, hp, nullptr);
+  EXPECT_EQ(v.find(safety::check_id::cutting_depth)->status, safety::CheckStatus::failed);
+  EXPECT_EQ(v.find(safety::check_id::shank_design)->status, safety::CheckStatus::failed);
+  // Moved into the distal neighbour's centre: the bur check fails with the bur overlapping an obstacle.
   Toolpath<double> tn = tp;
-  for (auto& p : tn.points) p.p_T = Vec3<double>(pc.X_ST.inverse() * pc.neighbours[1].V.colwise().mean().transpose());
-  const PartClearances cn = part_clearances(tn, c.rest_S, pc.prepared, hp, GateThresholds{});
-  gi.path = &tn;
-  gi.neighbour_intersection_mm3 = 1.0;
-  v = interim_plan_safety(gi, design_contact(tn, pc.prepared, hp, GateThresholds{}), cn);
-  EXPECT_FALSE(v.find("bur clearance")->pass);
-  EXPECT_FALSE(v.find("neighbour intersection")->pass);
-  EXPECT_NE(v.reasons().find("neighbours"), std::string::npos) << v.reasons();
+  const Vec3<double> in_nb_T = pc.X_ST.inverse() * Vec3<double>(pc.neighbours[1].V.colwise().mean().transpose());
+  for (auto& p : tn.points) p.p_T = in_nb_T;
+  pose::yaw_frame(tn);
+  v = safety::plan_safety(pc.prepared, tn, &ob.obstacles, hp, nullptr);
+  const auto* bur = v.find(safety::check_id::bur_clearance);
+  ASSERT_NE(bur, nullptr);
+  EXPECT_EQ(bur->status, safety::CheckStatus::failed) << bur->message;
+  ASSERT_FALSE(bur->where.empty());
+  EXPECT_TRUE(bur->where.front().collision) << bur->where.front().touches;
+  EXPECT_NE(bur->where.front().touches, "the design");
 }
 
 }  // namespace

@@ -25,28 +25,25 @@ inline std::string num(double v, int prec = 3) {
   return fmt(v, prec);
 }
 
-/// The failing checks in a few words each ("links under the design: 412 points, 0.560 mm").
+/// The blocking checks in a few words each ("bur_clearance: 0.012 mm, needs >= 0.05 mm, 412 points").
 inline std::string short_reason(const SweepRow& r) {
   if (r.accepted) return "";
-  if (r.stage != "gate") {
+  if (!r.gated) {
     std::string s = r.reason;
-    if (s.size() > 160) s = s.substr(0, 157) + "...";
+    if (s.size() > 200) s = s.substr(0, 197) + "...";
     return s;
   }
   std::string s;
-  for (const auto& c : r.verdict.checks) {
-    if (c.pass) continue;
-    std::string part = c.name;
-    if (c.name == "bur clearance" || c.name == "handpiece clearance")
-      part += " " + fmt(c.worst) + " mm (" + std::to_string(c.count) + " points)";
-    else if (c.name == "neighbour intersection")
-      part += " " + fmt(c.worst, 4) + " mm³";
-    else if (c.name == "reachable")
-      part = "not reachable (" + std::to_string(c.count) + " poses)";
-    else if (c.name == "clearance sampling")
-      part += " (" + std::to_string(c.count) + " steps)";
-    else
-      part += ": " + std::to_string(c.count) + " points, up to " + fmt(c.worst) + " mm";
+  for (const auto* c : r.gate.blocking()) {
+    if (c->status == safety::CheckStatus::not_checked && is_clearance_check(c->id)) continue;
+    std::string part = c->id;
+    if (c->status == safety::CheckStatus::not_checked) part += " not checked";
+    else {
+      part += " " + fmt(c->value, c->unit == "mm" ? 3 : 0) + " " + c->unit + (c->upper_limit ? " (max " : " (min ") +
+              fmt(c->threshold, c->unit == "mm" ? 2 : 0) + ")";
+      if (c->num_points > 0 && c->unit != "points" && c->unit != "poses") part += ", " + std::to_string(c->num_points) + " points";
+      if (!c->where.empty() && !c->where.front().touches.empty()) part += ", " + c->where.front().part + " on " + c->where.front().touches;
+    }
     s += (s.empty() ? "" : "; ") + part;
   }
   return s;
@@ -70,23 +67,20 @@ inline std::string row_line(const SweepRow& r) {
                 r.accepted ? "PLANNED" : ("refused@" + r.stage).c_str());
   std::string s = b;
   if (r.points > 0) {
-    std::snprintf(b, sizeof b, " | bur %s hp %s nb %s links %zu (%s) gouge %zu (%s) shank %zu reach %d", detail::num(r.min_bur_clearance_mm).c_str(),
-                  detail::num(r.min_handpiece_clearance_mm).c_str(), detail::num(r.neighbour_intersection_mm3, 4).c_str(),
-                  r.noncutting_under_design, detail::num(r.noncutting_max_depth_mm).c_str(), r.gouging_points,
-                  detail::num(r.max_gouge_mm).c_str(), r.shank_on_design, int(r.reachable));
-    s += b;
-    std::snprintf(b, sizeof b, " | best %s/%s situ %s/%s min %s (excl %s) p01 %s deep %.2f%% | %.1f min %zu pts %zu prot",
-                  detail::num(r.rmse_best_fit_mm).c_str(), detail::num(r.p90_best_fit_mm).c_str(), detail::num(r.rmse_in_situ_mm).c_str(),
-                  detail::num(r.p90_in_situ_mm).c_str(), detail::num(r.min_in_situ_mm).c_str(), detail::num(r.min_in_situ_excl_mm).c_str(),
-                  detail::num(r.p01_in_situ_mm).c_str(), 100 * r.over_reduced_fraction, r.planned_time_s / 60, r.points, r.protection_points);
+    std::snprintf(b, sizeof b, " | bur %s hp %s reach %d | nb %s best %s/%s situ %s/%s min %s (excl %s) p01 %s deep %.2f%% | %.1f min %zu pts %zu prot",
+                  detail::num(r.min_bur_clearance_mm).c_str(), detail::num(r.min_handpiece_clearance_mm).c_str(), int(r.reachable),
+                  detail::num(r.neighbour_intersection_mm3, 4).c_str(), detail::num(r.rmse_best_fit_mm).c_str(), detail::num(r.p90_best_fit_mm).c_str(),
+                  detail::num(r.rmse_in_situ_mm).c_str(), detail::num(r.p90_in_situ_mm).c_str(), detail::num(r.min_in_situ_mm).c_str(),
+                  detail::num(r.min_in_situ_excl_mm).c_str(), detail::num(r.p01_in_situ_mm).c_str(), 100 * r.over_reduced_fraction,
+                  r.planned_time_s / 60, r.points, r.protection_points);
     s += b;
   }
   if (!std::isnan(r.axis_to_occlusal_deg)) {
     std::snprintf(b, sizeof b, " | axis %.1f° from occlusal", r.axis_to_occlusal_deg);
     s += b;
   }
-  std::snprintf(b, sizeof b, " | %.1f s (design %.1f plan %.1f reach %.1f contact %.1f fcl %.1f sim %.1f dev %.1f)", r.wall_s, r.design_s,
-                r.plan_s, r.reach_s, r.contact_s, r.fcl_s, r.sim_s, r.deviation_s);
+  std::snprintf(b, sizeof b, " | %.1f s (design %.1f plan %.1f reach %.1f gate %.1f sim %.1f dev %.1f)", r.wall_s, r.design_s,
+                r.plan_s, r.reach_s, r.gate_s, r.sim_s, r.deviation_s);
   s += b;
   if (!r.accepted) s += "\n      reason: " + r.reason;
   return s;
@@ -114,36 +108,34 @@ inline std::string markdown_report(const std::vector<ReportSection>& sections, c
     << "6. **deviation**: signed distance from " << opt.deviation_samples
     << " design samples to the simulated prepared tooth over all samples (positive = material left),\n"
     << "   in situ (the plan's own frame) and after a best-fit rigid alignment: RMSE and 90th percentile of |error|;\n"
-    << "7. **the safety verdict** (all checks computed from the geometry, independently of the planner). A plan\n"
-    << "   is accepted only if every check passes:\n"
-    << "   - *non-cutting moves under the design*: no entry, link or exit point has the flute more than "
-    << detail::fmt(g.design_touch_mm, 2) << " mm inside the design (contact kernels);\n"
-    << "   - *cutting points gouging the design*: no cutting point reaches more than " << detail::fmt(g.gouge_mm, 2)
-    << " mm deeper into the design than its recorded protection depth;\n"
-    << "   - *shank on the design*: the exposed shank (Ø " << detail::fmt(pose::default_handpiece().bur.shank_diameter_mm, 1)
-    << " mm, from the flutes' top to the head) never enters the design;\n"
-    << "   - *bur clearance*: flute and shank stay at least " << detail::fmt(g.bur_clearance_mm, 2)
-    << " mm from the scan outside the target tooth (FCL, every pose);\n"
-    << "   - *handpiece clearance*: head, neck and body stay at least " << detail::fmt(g.handpiece_clearance_mm, 2)
-    << " mm from the scan outside the target and from the target's stock;\n"
-    << "   - *reachable*: the UR3e follows the whole path within joint limits, speeds and accelerations;\n"
-    << "   - *neighbour intersection*: the simulated bur removes 0 mm³ of the neighbours.\n\n"
-    << "A design whose bounding box spans more than " << detail::fmt(g.max_design_extent_mm, 0) << " mm, or a plan of more than "
-    << g.max_points << " points, is refused before the later stages run.\n\n"
-    << "Columns: *clearance* = least FCL distance of the bur (flute, shank) / of the handpiece (head, neck,\n"
-    << "body), mm; *neighbours* = simulated bur volume inside the neighbours, mm³; *best fit*, *in situ* =\n"
+    << "7. **the safety gate**: `safety::plan_safety` exactly as `toothprep plan` runs it (docs/safety.md), on\n"
+    << "   the CLI's obstacles (`safety::scene_obstacles`: the scan without the target tooth's crown, the tooth\n"
+    << "   kept below its finishing line, the neighbour crowns appended whole) with its defaults: bur clearance\n"
+    << "   " << detail::fmt(g.bur_clearance_mm, 2) << " mm, handpiece clearance " << detail::fmt(g.handpiece_clearance_mm, 2)
+    << " mm, design tolerance " << detail::fmt(g.design_tolerance_mm, 2) << " mm, at most " << g.max_points << " points.\n"
+    << "   A row is *planned* only when every check passes (the CLI then writes program.script); otherwise it\n"
+    << "   is *refused* with the blocking checks (ids as in plan.json).\n\n"
+    << "Steps 5 and 6 are independent of the gate: a planned row must also show 0 mm³ in the neighbours.\n"
+    << (opt.stop_at_first_refusal
+            ? "A plan refused by the design or reachability checks is not put through the clearance checks, and a\n"
+              "refused plan is not simulated (\"—\"); `scripts/validation --full` computes every figure for every plan.\n"
+            : "Every figure is computed for every plan, refused or not (`--full`).\n")
+    << "A design whose bounding box spans more than " << detail::fmt(opt.max_design_extent_mm, 0)
+    << " mm is refused before planning.\n\n"
+    << "Columns: *clearance* = the gate's least distance of the bur (flute, shank) / of the handpiece (head,\n"
+    << "neck, body) to the obstacles, mm; *neighbours* = simulated bur volume inside the neighbours, mm³; *best fit*, *in situ* =\n"
     << "RMSE / P90 of the deviation, mm; *time* = planned machining time, min. The two real arches are the\n"
     << "crowns of `tests/data/real/sjtu-case0-arch` (numbered by `label_dental_arch`), each designed between\n"
     << "its own neighbours with the rest of its arch as the scan.\n\n";
-  std::size_t total = 0, accepted = 0, reach_refused = 0;
+  std::size_t total = 0, accepted = 0, unsafe = 0;
   for (const auto& sec : sections)
     for (const auto& r : sec.rows) {
       ++total;
       accepted += r.accepted;
-      reach_refused += !r.accepted && r.program_today;
+      unsafe += r.accepted && !(r.neighbour_intersection_mm3 == 0.0);
     }
-  o << "**Summary**: " << accepted << " of " << total << " teeth planned and passed the verdict; " << (total - accepted)
-    << " refused, of which " << reach_refused << " had a reachable plan (reachability alone would have accepted them).\n\n";
+  o << "**Summary**: " << accepted << " of " << total << " teeth planned and passed the gate; " << (total - accepted)
+    << " refused with their reason; " << unsafe << " passed the gate but cut a neighbour in simulation.\n\n";
   for (const auto& sec : sections) {
     std::size_t acc = 0;
     for (const auto& r : sec.rows) acc += r.accepted;

@@ -2,10 +2,12 @@
 // whole teeth and phantom crowns of every kind and tilt, prints one line per tooth and writes the
 // per-tooth table of docs/validation.md. `scripts/validation` builds and runs it.
 //
-//   arch_validation [--out FILE] [--only real|whole|crowns|NAME,...] [--campaign N [--seed S]]
+//   arch_validation [--out FILE] [--only real|whole|crowns|NAME,...] [--campaign N [--seed S]] [--full]
 //   arch_validation --tooth FILE --neighbours MESIAL,DISTAL --kind KIND [--out FILE]
 // The last form runs one tooth given as meshes (a crown or a whole tooth, and its neighbours, which
-// are also the scan), outward from the neighbours' chord.
+// are also the scan), outward from the neighbours' chord. A plan the gate's design or reachability
+// checks refuse is not put through the clearance checks, the simulation and the deviation unless
+// --full is given (the arch test runs the same way as without --full).
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -24,7 +26,7 @@ namespace {
 
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr,
-               "arch_validation: %s\nusage: arch_validation [--out FILE] [--only real|whole|crowns|NAME,...] [--campaign N [--seed S]]\n"
+               "arch_validation: %s\nusage: arch_validation [--out FILE] [--only real|whole|crowns|NAME,...] [--campaign N [--seed S]] [--full]\n"
                "       arch_validation --tooth FILE --neighbours MESIAL,DISTAL --kind molar|premolar|canine|incisor [--out FILE]\n",
                why.c_str());
   std::exit(2);
@@ -44,6 +46,7 @@ bool selected(const std::string& only, const std::string& group, const std::stri
 int main(int argc, char** argv) {
   std::string out, only, tooth_file, neighbour_files, kind_name;
   int campaign = 0;
+  bool full = false;
   std::uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -58,9 +61,11 @@ int main(int argc, char** argv) {
     else if (a == "--tooth") tooth_file = next();
     else if (a == "--neighbours") neighbour_files = next();
     else if (a == "--kind") kind_name = next();
+    else if (a == "--full") full = true;
     else usage("unknown argument " + a);
   }
-  const SweepOptions opt = sweep_options();
+  SweepOptions opt = sweep_options();
+  opt.stop_at_first_refusal = !full;
   std::vector<ReportSection> sections;
   auto run = [&](ReportSection& sec, const SweepCase& c) {
     SweepRow r = run_sweep_case(c, opt);
