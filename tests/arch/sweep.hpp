@@ -200,6 +200,7 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
       CrownDesignOptions<double> dop = opt.design;
       dop.tooth = c.kind;
       dop.neighbours_S = c.neighbours_S;
+      if (c.arch) dop.occlusal_normal_S = c.arch->occlusal_S;   // as `toothprep design --arch --fdi`
       const auto d = design_crown_preparation(c.unprepared_S, dop);
       if (!d.ok) return done("design", "no preparation can be designed: " + d.reason);
       design = d.prepared_S;
