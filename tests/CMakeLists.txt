@@ -52,6 +52,7 @@ foreach(module IN LISTS TOOTHPREP_TEST_MODULES)
   endif()
   gtest_discover_tests(test_${module} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
+add_subdirectory(arch)
 
 # ---- The readers of user files under fuzzing (tests/fuzz) ----------------------------------------
 # One harness per reader. test_fuzz replays every harness over its seed corpus in every build. With
