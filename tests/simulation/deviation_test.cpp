@@ -117,3 +117,27 @@ TEST(DeviationMap, ColoursLegendAndPly) {
   std::filesystem::remove(path);
   std::filesystem::remove(path.string() + ".legend.txt");
 }
+
+// The sign follows the side of the prepared solid, not the design's normal, where the two disagree: a
+// sphere of radius 5 is the prepared tooth (uncut stock); a design sample 0.3 mm inside it whose
+// normal points inward (the far wall of a fin thinner than the bur, standing in that stock) has
+// material left, +0.3; a sample 0.2 mm outside with the same inward normal is over-reduced, −0.2.
+// Samples whose normal agrees with the radial direction keep the usual sign.
+TEST(Deviation, SignComesFromTheSideOfThePreparedSolidAcrossAThinFeature) {
+  TriMesh<double> m = sim_test::unit_icosphere(5);
+  m.V *= 5.0;
+  const AabbTree<double> tree(m);
+  const Vec3<double> u = Vec3<double>(1, 2, 3).normalized();
+  SurfaceSamples<double> s;
+  s.points.resize(4, 3);
+  s.normals.resize(4, 3);
+  s.points.row(0) = (4.7 * u).transpose(), s.normals.row(0) = (-u).transpose();
+  s.points.row(1) = (5.2 * u).transpose(), s.normals.row(1) = (-u).transpose();
+  s.points.row(2) = (4.7 * u).transpose(), s.normals.row(2) = u.transpose();
+  s.points.row(3) = (5.2 * u).transpose(), s.normals.row(3) = u.transpose();
+  const auto r = signed_deviation(s, tree);
+  EXPECT_NEAR(r.signed_mm[0], 0.3, 2e-3);
+  EXPECT_NEAR(r.signed_mm[1], -0.2, 2e-3);
+  EXPECT_NEAR(r.signed_mm[2], 0.3, 2e-3);
+  EXPECT_NEAR(r.signed_mm[3], -0.2, 2e-3);
+}

@@ -2,7 +2,8 @@
 /// \file
 /// Signed surface deviation of a prepared tooth from its design (the paper's §V-C): points sampled on
 /// the designed tooth, the closest point on the prepared mesh, the sign from the design's outward
-/// normal. Positive = material left (the prepared surface lies outside the design), negative =
+/// normal (from the side of the prepared solid the sample lies on, when it lies on the normal line of
+/// its closest face). Positive = material left (the prepared surface lies outside the design), negative =
 /// over-reduction (it lies inside).
 
 #include <algorithm>
@@ -227,6 +228,8 @@ DeviationResult<S> signed_deviation(const SurfaceSamples<S>& samples, const Aabb
   if (prepared.empty()) throw InputError("signed_deviation: the prepared mesh is empty");
   const Isometry3<S> X_DP = X_PD.inverse();
   const S ex2 = opt.exclude_radius_mm * opt.exclude_radius_mm;
+  std::vector<std::size_t> leaf_of(prepared.num_faces());
+  for (std::size_t i = 0; i < leaf_of.size(); ++i) leaf_of[static_cast<std::size_t>(prepared.face_id(i))] = i;
   detail::parallel_chunks(static_cast<std::size_t>(n), opt.threads, [&](std::size_t a, std::size_t b) {
     for (std::size_t s = a; s < b; ++s) {
       const auto r = static_cast<Eigen::Index>(s);
@@ -236,7 +239,20 @@ DeviationResult<S> signed_deviation(const SurfaceSamples<S>& samples, const Aabb
       const Vec3<S> c = X_DP * cp.point;
       out.closest.row(r) = c.transpose();
       const S dist = std::sqrt(cp.sq_distance);
-      const S side = nD.dot(c - p);
+      S side = nD.dot(c - p);
+      if (cp.face >= 0 && dist > 0) {
+        // When the sample lies (nearly) on the normal line of the closest face (straight above or
+        // below it, within 26 deg), the sample's side of the prepared solid decides the sign: it
+        // stays right where the design has a feature thinner than the distance (a fin standing in
+        // uncut stock), across which the design's own normal points sideways.
+        const auto& t = prepared.triangle(leaf_of[static_cast<std::size_t>(cp.face)]);
+        const Vec3<S> nP = (t.b - t.a).cross(t.c - t.a);
+        const S nn = nP.norm();
+        if (nn > 0) {
+          const S along = nP.dot(Vec3<S>(X_PD * p) - cp.point) / nn;
+          if (std::abs(along) >= S(0.9) * dist) side = -along;
+        }
+      }
       out.signed_mm[s] = side < 0 ? -dist : dist;
       if (!(dist <= opt.max_distance_mm)) out.used[s] = 0;
       if (ex2 > 0)
