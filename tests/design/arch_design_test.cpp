@@ -10,17 +10,13 @@
 #include <string>
 
 #include "toothprep/design.hpp"
+#include "design/design_test_support.hpp"
 #include "toothprep/io/read_mesh.hpp"
 
 namespace tp = toothprep;
 
 namespace {
 
-bool has_warning(const tp::CrownDesign<double>& d, const std::string& part) {
-  for (const auto& w : d.report.warnings)
-    if (w.find(part) != std::string::npos) return true;
-  return false;
-}
 
 }  // namespace
 
@@ -53,7 +49,7 @@ TEST(ArchDesign, EveryToothOfBothRealArchesClearsItsNeighbours) {
       ASSERT_TRUE(d.axis_to_occlusal_normal_deg.has_value());
       EXPECT_LE(*d.axis_to_occlusal_normal_deg, 20.0 + 1e-9);
       EXPECT_GE(r.min_neighbour_clearance_mm, 0.05);
-      EXPECT_TRUE(r.min_neighbour_clearance_mm >= o.neighbour_clearance_mm || has_warning(d, "footprint")) << r.min_neighbour_clearance_mm;
+      EXPECT_TRUE(r.min_neighbour_clearance_mm >= o.neighbour_clearance_mm || design_test::has_warning(d, "footprint")) << r.min_neighbour_clearance_mm;
       const auto w = tp::suggest_design_outward(d.insertion_axis_S, t.centroid_S, nc, &arch, t.fdi);
       ASSERT_TRUE(w.found) << w.reason;
       EXPECT_GT(w.outward_S.dot(t.centroid_S - inside), 0.0);

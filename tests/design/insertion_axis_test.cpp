@@ -11,6 +11,7 @@
 
 #include "design/test_shapes.hpp"
 #include "toothprep/design.hpp"
+#include "design/design_test_support.hpp"
 #include "toothprep/io/read_mesh.hpp"
 
 namespace tp = toothprep;
@@ -20,14 +21,9 @@ namespace {
 
 double deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / std::numbers::pi; }
 
-const tp::DentalArch<double>& arch(tp::Jaw jaw) {
-  static const auto lower = tp::label_dental_arch<double>(tp::read_mesh(std::string(TOOTHPREP_TEST_DATA) + "/real/sjtu-case0-arch/Ref_Lower_Mesh_Tag=0.obj"), tp::Jaw::lower);
-  static const auto upper = tp::label_dental_arch<double>(tp::read_mesh(std::string(TOOTHPREP_TEST_DATA) + "/real/sjtu-case0-arch/Ref_Upper_Mesh_Tag=0.obj"), tp::Jaw::upper);
-  return jaw == tp::Jaw::lower ? lower : upper;
-}
 
 tp::CrownDesignOptions<double> arch_options(int fdi) {
-  const auto& a = arch(tp::fdi_jaw(fdi));
+  const auto& a = design_test::real_arch(tp::fdi_jaw(fdi));
   tp::CrownDesignOptions<double> o{.tooth = tp::fdi_tooth_kind(fdi), .angular_samples = 96, .profile_step_mm = 0.2};
   o.occlusal_normal_S = a.occlusal_S;
   for (const auto* n : a.neighbours(fdi)) o.neighbours_S.push_back(n->mesh_S);
@@ -99,7 +95,7 @@ TEST(InsertionAxis, RealCrownsWhoseOcclusalNormalOverlapsANeighbour) {
   for (int fdi : {42, 12, 45}) {
     SCOPED_TRACE("FDI " + std::to_string(fdi));
     const auto o = arch_options(fdi);
-    const auto& t = arch(tp::fdi_jaw(fdi)).at(fdi);
+    const auto& t = design_test::real_arch(tp::fdi_jaw(fdi)).at(fdi);
     const auto d = tp::design_crown_preparation(t.mesh_S, o);
     ASSERT_TRUE(d.ok) << d.reason;
     EXPECT_EQ(d.axis.source, "searched");
@@ -113,7 +109,7 @@ TEST(InsertionAxis, RealCrownsWhoseOcclusalNormalOverlapsANeighbour) {
     ASSERT_TRUE(d.axis_to_occlusal_normal_deg.has_value());
     EXPECT_GT(*d.axis_to_occlusal_normal_deg, 0.0);
     EXPECT_LE(*d.axis_to_occlusal_normal_deg, 20.0 + 1e-9);
-    EXPECT_NEAR(*d.axis_to_occlusal_normal_deg, deg(d.insertion_axis_S, arch(tp::fdi_jaw(fdi)).occlusal_S), 1e-9);
+    EXPECT_NEAR(*d.axis_to_occlusal_normal_deg, deg(d.insertion_axis_S, design_test::real_arch(tp::fdi_jaw(fdi)).occlusal_S), 1e-9);
     EXPECT_EQ(d.report.outside_vertices, 0);
     RecordProperty("axis_to_occlusal_normal_deg_" + std::to_string(fdi), std::to_string(*d.axis_to_occlusal_normal_deg));
   }

@@ -12,20 +12,12 @@
 #include <string>
 
 #include "toothprep/design/outward_suggestion.hpp"
+#include "design/design_test_support.hpp"
 #include "toothprep/io/read_mesh.hpp"
 
 namespace tp = toothprep;
 using Eigen::Vector3d;
 
-namespace {
-
-const tp::DentalArch<double>& arch(tp::Jaw jaw) {
-  static const auto lower = tp::label_dental_arch<double>(tp::read_mesh(std::string(TOOTHPREP_TEST_DATA) + "/real/sjtu-case0-arch/Ref_Lower_Mesh_Tag=0.obj"), tp::Jaw::lower);
-  static const auto upper = tp::label_dental_arch<double>(tp::read_mesh(std::string(TOOTHPREP_TEST_DATA) + "/real/sjtu-case0-arch/Ref_Upper_Mesh_Tag=0.obj"), tp::Jaw::upper);
-  return jaw == tp::Jaw::lower ? lower : upper;
-}
-
-}  // namespace
 
 TEST(OutwardSuggestion, ChordAloneNeedsAClearOffset) {
   // Axis +z; neighbours at x = ±8. A tooth 1 mm toward +y of their chord: outward +y, confidence 1/3
@@ -53,7 +45,7 @@ TEST(OutwardSuggestion, ArchDecidesAndTheOtherCuesCheckIt) {
   // chord makes the chord point lingually, ~180° from the arch normal: still the arch's normal (two
   // arch-wide cues against one local one), confidence 2/3, the disagreement reported. With one
   // neighbour (the last molar 37) the arch decides, checked by the radial direction only.
-  const auto& a = arch(tp::Jaw::lower);
+  const auto& a = design_test::real_arch(tp::Jaw::lower);
   const auto& t = a.at(36);
   const auto nb = a.neighbours(36);
   const std::vector<Vector3d> nc{nb[0]->centroid_S, nb[1]->centroid_S};
@@ -88,7 +80,7 @@ TEST(OutwardSuggestion, ArchNormalOnTheWrongSideIsRefused) {
   // The lower arch with its anterior direction reversed (a mislabelled arch): at the central
   // incisors its normal points to the tongue while the radial direction points labially: more than
   // 90° apart, so nothing is suggested, and the reason says why.
-  auto bad = arch(tp::Jaw::lower);
+  auto bad = design_test::real_arch(tp::Jaw::lower);
   bad.anterior_S = -bad.anterior_S;
   for (int fdi : {31, 41}) {
     std::vector<Vector3d> nc;
@@ -107,7 +99,7 @@ TEST(OutwardSuggestion, EveryToothOfBothRealArchesPointsOutOfTheArch) {
   // lingually on exactly 16, 26, 35 and 43: why the chord does not overrule the arch.
   std::vector<int> flipped_chords;
   for (const tp::Jaw jaw : {tp::Jaw::lower, tp::Jaw::upper}) {
-    const auto& a = arch(jaw);
+    const auto& a = design_test::real_arch(jaw);
     Vector3d inside = Vector3d::Zero();
     for (const auto& t : a.teeth) inside += t.centroid_S;
     inside /= double(a.teeth.size());

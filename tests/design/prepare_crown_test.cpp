@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "toothprep/design.hpp"
+#include "design/design_test_support.hpp"
 #include "toothprep/io/read_mesh.hpp"
 #include "toothprep/mesh/aabb_tree.hpp"
 #include "toothprep/mesh/topology.hpp"
@@ -114,9 +115,6 @@ void expect_checks_hold(const tp::CrownDesign<double>& d, double convergence_deg
   EXPECT_EQ(r.outside_vertices, 0);
 }
 
-bool has_warning(const tp::CrownDesign<double>& d, const std::string& part) {
-  return std::any_of(d.report.warnings.begin(), d.report.warnings.end(), [&](const std::string& w) { return w.find(part) != std::string::npos; });
-}
 
 }  // namespace
 
@@ -183,14 +181,14 @@ TEST(DesignCrown, RealMolarDesignPlannedAndSimulated) {
   EXPECT_GE(r.min_neighbour_clearance_mm, 0.02);
   EXPECT_GT(r.max_margin_lowering_mm, 0.0);
   EXPECT_LE(r.max_margin_lowering_mm, 0.5 + 1e-9);
-  EXPECT_FALSE(has_warning(d, "footprint"));
+  EXPECT_FALSE(design_test::has_warning(d, "footprint"));
   // This crown is short above its interproximal margins (scallop ~2 mm, fossa ~1.6 mm above the
   // highest margin): part of the occlusal surface is raised to keep a 0.5 mm wall (warned);
   // elsewhere the occlusal reduction holds to sampling accuracy.
   EXPECT_GE(r.min_unraised_occlusal_reduction_mm, 1.8 - 0.05);
   EXPECT_GT(r.raised_occlusal_fraction, 0.0);
   EXPECT_LT(r.raised_occlusal_fraction, 0.45);
-  EXPECT_TRUE(has_warning(d, "raised"));
+  EXPECT_TRUE(design_test::has_warning(d, "raised"));
   EXPECT_GE(r.min_occlusal_reduction_mm, 0.0);
   EXPECT_TRUE(r.thin_points_S.empty());
 
@@ -253,7 +251,7 @@ TEST(DesignCrown, WithoutNeighboursTheRealMolarFootprintOverlapsThem) {
   const auto d = tp::design_crown_preparation(U, o);
   ASSERT_TRUE(d.ok) << d.reason;
   EXPECT_LT(d.report.min_neighbour_clearance_mm, 0.02);
-  EXPECT_TRUE(has_warning(d, "footprint"));
+  EXPECT_TRUE(design_test::has_warning(d, "footprint"));
 }
 
 TEST(DesignCrown, RealPremolarDesignPlannedAndSimulated) {
@@ -309,8 +307,8 @@ TEST(DesignCrown, RealIncisorReportsThinStructure) {
   EXPECT_EQ(r.outside_vertices, 0);
   EXPECT_GE(r.min_neighbour_clearance_mm, 0.02);
   EXPECT_FALSE(r.thin_points_S.empty());
-  EXPECT_TRUE(has_warning(d, "thin remaining structure"));
-  EXPECT_TRUE(has_warning(d, "raised"));
+  EXPECT_TRUE(design_test::has_warning(d, "thin remaining structure"));
+  EXPECT_TRUE(design_test::has_warning(d, "raised"));
   EXPECT_GT(r.min_axial_reduction_mm, 1.0);
 }
 

@@ -29,7 +29,7 @@ struct RootParam {
   std::uint64_t seed;
 };
 
-std::string name_of(const testing::TestParamInfo<RootParam>& i) {
+std::string root_case_name(const testing::TestParamInfo<RootParam>& i) {
   return std::string(to_string(i.param.kind)) + "_" + std::to_string(i.param.roots) + "roots_tilt" +
          std::to_string(int(i.param.tilt_deg)) + "_seed" + std::to_string(i.param.seed);
 }
@@ -61,12 +61,12 @@ const Pair& cached(const RootParam& p) {
 
 class RootedPhantomTest : public testing::TestWithParam<RootParam> {};
 
-std::vector<RootParam> all_params() {
+std::vector<RootParam> all_root_params() {
   return {{ToothKind::molar, 2, 0, 1},   {ToothKind::molar, 3, 12, 2},   {ToothKind::molar, 2, 25, 5},
           {ToothKind::premolar, 1, 0, 1}, {ToothKind::premolar, 2, 12, 3}, {ToothKind::canine, 1, 0, 1},
           {ToothKind::canine, 1, 25, 4},  {ToothKind::incisor, 1, 12, 1}};
 }
-INSTANTIATE_TEST_SUITE_P(Kinds, RootedPhantomTest, testing::ValuesIn(all_params()), name_of);
+INSTANTIATE_TEST_SUITE_P(Kinds, RootedPhantomTest, testing::ValuesIn(all_root_params()), root_case_name);
 
 using Tri = std::array<std::array<double, 3>, 3>;
 

@@ -17,7 +17,7 @@ namespace {
 
 using namespace toothprep;
 
-PlanOptions<double> coarse() {
+PlanOptions<double> coarse_obstacle_options() {
   PlanOptions<double> o;
   o.rays.num_directions = 120;
   o.axial.max_layer_step_mm = 0.3;
@@ -27,7 +27,7 @@ PlanOptions<double> coarse() {
   return o;
 }
 
-double stock_top(const TriMesh<double>& unprepared_S, const Isometry3<double>& X_ST) {
+double obstacle_stock_top(const TriMesh<double>& unprepared_S, const Isometry3<double>& X_ST) {
   const Isometry3<double> X_TS = X_ST.inverse();
   double z = -1e300;
   for (Eigen::Index i = 0; i < unprepared_S.V.rows(); ++i) z = std::max(z, (X_TS * Eigen::Vector3d(unprepared_S.V.row(i).transpose())).z());
@@ -95,15 +95,15 @@ OracleReport check_with_oracle(const Toolpath<double>& tp, const TriMesh<double>
   return r;
 }
 
-std::string name_of(const phantom::PhantomOptions& o) {
+std::string obstacle_case_name(const phantom::PhantomOptions& o) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "%s tilt %.0f° gap %.2f mm%s", std::string(to_string(o.kind)).c_str(), o.tilt_deg, o.interproximal_gap_mm,
                 o.cheek ? " cheek" : "");
   return buf;
 }
 
-using Case = std::tuple<ToothKind, double, double>;
-class ObstaclePlan : public ::testing::TestWithParam<Case> {};
+using ObstacleCase = std::tuple<ToothKind, double, double>;
+class ObstaclePlan : public ::testing::TestWithParam<ObstacleCase> {};
 
 // Every phantom kind, tilted 0, 12 and 25° against its neighbours with 0.05 or 0.2 mm contacts, with
 // gingiva (and the cheek on the tight cases): the plan keeps the whole bur (flute and shank) at least
@@ -119,16 +119,16 @@ TEST_P(ObstaclePlan, TheBurKeepsTheClearanceAndNoMoveCutsTheStump) {
   po.interproximal_gap_mm = gap;
   po.cheek = gap < 0.1;
   const auto pc = phantom::make_phantom(po);
-  const std::string what = name_of(po);
+  const std::string what = obstacle_case_name(po);
   const TriMesh<double> obstacles = obstacles_of(pc);
   PlanInputs<double> in;
   in.tooth = kind;
   in.X_ST = pc.X_ST;
   in.finishing_line_S = pc.finishing_line_S;
   if (is_posterior(kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
-  in.stock_top_z_T = stock_top(pc.unprepared, pc.X_ST);
+  in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
   in.obstacles_S = &obstacles;
-  const auto opt = coarse();
+  const auto opt = coarse_obstacle_options();
   const auto res = plan_preparation(pc.prepared, in, opt);
   ASSERT_TRUE(res.ok) << what << ": " << res.reason;
   EXPECT_GT(res.diagnostics.obstacle_faces, 0) << what;
@@ -191,8 +191,8 @@ TEST(PlanObstacles, NoMoveReachesIntoTheDesign) {
     in.X_ST = pc.X_ST;
     in.finishing_line_S = pc.finishing_line_S;
     if (is_posterior(kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
-    in.stock_top_z_T = stock_top(pc.unprepared, pc.X_ST);
-    const auto opt = coarse();
+    in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
+    const auto opt = coarse_obstacle_options();
     const auto res = plan_preparation(pc.prepared, in, opt);
     ASSERT_TRUE(res.ok) << to_string(kind) << ": " << res.reason;
     const auto rep = check_with_oracle(res.toolpath, pc.prepared, nullptr, opt);
@@ -216,7 +216,7 @@ TEST(PlanObstacles, AnOverhangingNeighbourMakesNeighbourProtectionPoints) {
   in.finishing_line_S = mesh.V.topRows(180);
   in.occlusal_axial_loop_S = mesh.V.middleRows(22 * 180, 180);
   in.stock_top_z_T = 6.0;
-  auto opt = coarse();
+  auto opt = coarse_obstacle_options();
   const auto plain = plan_preparation(mesh, in, opt);
   ASSERT_TRUE(plain.ok) << plain.reason;
   for (const auto& p : plain.toolpath.protection_points) EXPECT_EQ(p.cause, ProtectionCause::footprint);
@@ -259,7 +259,7 @@ TEST(PlanObstacles, AnObstacleOverTheAxisIsRefused) {
   in.stock_top_z_T = 6.0;
   const TriMesh<double> lid = test::box({-6, -6, 6.5}, {6, 6, 7.0});
   in.obstacles_S = &lid;
-  const auto res = plan_preparation(mesh, in, coarse());
+  const auto res = plan_preparation(mesh, in, coarse_obstacle_options());
   EXPECT_FALSE(res.ok);
   EXPECT_NE(res.reason.find("obstacle"), std::string::npos) << res.reason;
 }
@@ -279,7 +279,7 @@ TEST(PlanObstacles, TheShankKeepsTheFluteOffAStraightWall) {
   in.finishing_line_S = mesh.V.topRows(120);
   in.occlusal_axial_loop_S = mesh.V.middleRows(32 * 120, 120);   // the wall's top rim at z = 6
   in.stock_top_z_T = 7.0;
-  auto opt = coarse();
+  auto opt = coarse_obstacle_options();
   opt.prefinish = false;
   const auto res = plan_preparation(mesh, in, opt);
   ASSERT_TRUE(res.ok) << res.reason;
@@ -321,7 +321,7 @@ TEST(PlanObstacles, ADesignFarOutsideToothSizeOrAPathTooLargeIsRefused) {
     s.finishing_line_S *= scale;
     s.occlusal_axial_loop_S *= scale;
     s.X_ST.translation() *= scale;
-    const auto res = plan_preparation(m, s, coarse());
+    const auto res = plan_preparation(m, s, coarse_obstacle_options());
     EXPECT_FALSE(res.ok) << scale;
     EXPECT_NE(res.reason.find(unit), std::string::npos) << res.reason;
     EXPECT_NE(res.reason.find("tooth size"), std::string::npos) << res.reason;
@@ -330,11 +330,11 @@ TEST(PlanObstacles, ADesignFarOutsideToothSizeOrAPathTooLargeIsRefused) {
     AnalysisInputs<double> ai;
     ai.tooth = ToothKind::premolar;
     ai.outward_S = pc.outward_S;
-    const auto pp = plan_preparation(m, ai, coarse());
+    const auto pp = plan_preparation(m, ai, coarse_obstacle_options());
     EXPECT_FALSE(pp.plan.ok);
     EXPECT_NE(pp.plan.reason.find(unit), std::string::npos) << pp.plan.reason;
   }
-  auto opt = coarse();
+  auto opt = coarse_obstacle_options();
   opt.max_points = 5000;
   const auto res = plan_preparation(pc.prepared, in, opt);
   EXPECT_FALSE(res.ok);
@@ -364,9 +364,9 @@ TEST(PlanObstacles, ThreadCountDoesNotChangeThePlan) {
   in.X_ST = pc.X_ST;
   in.finishing_line_S = pc.finishing_line_S;
   in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
-  in.stock_top_z_T = stock_top(pc.unprepared, pc.X_ST);
+  in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
   in.obstacles_S = &obstacles;
-  auto opt = coarse();
+  auto opt = coarse_obstacle_options();
   opt.threads = 1;
   const auto ref = plan_preparation(pc.prepared, in, opt);
   ASSERT_TRUE(ref.ok) << ref.reason;
