@@ -93,7 +93,15 @@ inline std::string ur_pose_literal(const Isometry3<double>& X_mm) {
 
 /// A URScript list `[x, y, z]` of a vector (already in the script's units).
 inline std::string ur_vector_literal(const Vec3<double>& v) {
-  return "[" + detail::fmt(v.x()) + ", " + detail::fmt(v.y()) + ", " + detail::fmt(v.z()) + "]";
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive) on "[" + std::string&&.
+  std::string s = "[";
+  s += detail::fmt(v.x());
+  s += ", ";
+  s += detail::fmt(v.y());
+  s += ", ";
+  s += detail::fmt(v.z());
+  s += "]";
+  return s;
 }
 
 /// The control program text (`def toothprep_control(): … end\n`). Throws InputError on bad options.
