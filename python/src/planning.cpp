@@ -82,7 +82,7 @@ void bind_planning(py::module_& m) {
   m.def(
       "plan",
       [](const VArray& V, const FArray& F, const py::object& tooth, std::optional<DArray> outward, std::optional<MeshArg> scan,
-         std::optional<MeshArg> original, const std::string& bur, double max_step_mm, int threads) {
+         std::optional<MeshArg> original, const std::string& bur, double max_step_mm, int threads, long long max_points) {
         const MeshView<double> mesh = view_of(V, F);
         std::optional<TriMesh<double>> scan_m, orig_m;
         if (scan) scan_m = copy_mesh(scan->first, scan->second);
@@ -97,6 +97,8 @@ void bind_planning(py::module_& m) {
         po.cutter = bur_of(bur);
         po.max_step_mm = max_step_mm;
         po.threads = threads_of(threads);
+        if (max_points < 1) throw InputError("plan: max_points " + std::to_string(max_points) + ": expected at least 1");
+        po.max_points = max_points;
         PreparationPlan<double> pp;
         {
           py::gil_scoped_release release;
@@ -112,12 +114,13 @@ void bind_planning(py::module_& m) {
       },
       py::arg("V"), py::arg("F"), py::kw_only(), py::arg("tooth"), py::arg("outward") = py::none(), py::arg("scan") = py::none(),
       py::arg("original") = py::none(), py::arg("bur") = "flat:d=1.0,l=4.0", py::arg("max_step_mm") = 0.05, py::arg("threads") = 2,
+      py::arg("max_points") = 1000000LL,
       "Plans the full preparation of a prepared-tooth design (V, F in the scan frame, mm): pre-finishing, axial layers, "
       "transition, occlusal spiral, links, staged feeds and the handpiece yaw. `tooth` is a kind or an FDI number; "
       "`outward` the out-of-the-mouth direction (else suggested from `scan`); `scan` and `original` (the unprepared "
       "tooth, the stock) are (V, F) tuples; `bur` a catalogue code ('856-016', 'SF-10') or a description "
       "('flat:d=1.0,l=4.0'); `threads` 0 = all hardware threads, 1 = the calling thread (the plan does not depend on "
-      "it). Raises InputError for bad input and PlanInfeasible when no plan can be made. The plan is not yet checked: "
+      "it); `max_points` bounds the path (a larger one is refused before it is planned). Raises InputError for bad input and PlanInfeasible when no plan can be made. The plan is not yet checked: "
       "check_plan gives its safety verdict.");
   m.def("read_toolpath", [](const std::filesystem::path& path) {
     PyPlan p;

@@ -77,13 +77,15 @@ def test_every_array_result_is_a_numpy_array(molar, molar_plan):
 
 
 def test_infeasible_plan_is_not_an_input_error(molar):
-    """An 8 mm bur cannot stay inside a molar's finishing line: valid input, no plan."""
+    """A molar's plan has tens of thousands of points: bounded to 100, valid input gives no plan."""
     V, F = molar["prepared"]
     with pytest.raises(tp.PlanInfeasible) as e:
-        tp.plan(V, F, tooth="molar", outward=molar["outward"], bur="flat:d=8.0,l=4.0")
+        tp.plan(V, F, tooth="molar", outward=molar["outward"], max_points=100)
     assert isinstance(e.value, tp.Infeasible) and isinstance(e.value, RuntimeError)
     assert not isinstance(e.value, ValueError)
-    assert "infeasible" in str(e.value)
+    assert "infeasible" in str(e.value) and "max_points = 100" in str(e.value)
+    with pytest.raises(tp.InputError, match="max_points"):
+        tp.plan(V, F, tooth="molar", outward=molar["outward"], max_points=0)
     with pytest.raises(tp.InputError):
         tp.plan(V, F, tooth="molar", outward=[0, 0, 0])
 

@@ -145,6 +145,7 @@ def plan(
     bur: str = "flat:d=1.0,l=4.0",
     max_step_mm: float = 0.05,
     threads: int = 2,
+    max_points: int = 1000000,
 ) -> Plan: ...
 def read_toolpath(path: _Path) -> Plan: ...
 
