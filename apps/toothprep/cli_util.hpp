@@ -21,6 +21,7 @@
 #include "toothprep/design/dental_arch.hpp"
 #include "toothprep/io/read_mesh.hpp"
 #include "toothprep/mesh/validate.hpp"
+#include "toothprep/pose/robot_spec.hpp"
 
 std::string_view toothprep_bur_catalogue_json();
 
@@ -142,6 +143,20 @@ inline CLI::Validator bur_validator() {
         return {};
       },
       "CODE|KIND:d=..", "bur");
+}
+
+/// The --robot check at parse time: ur3e, ur5e, ur10e or dh:FILE (the DH file read and checked).
+inline CLI::Validator robot_validator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        try {
+          (void)pose::parse_robot_spec(v);
+        } catch (const std::runtime_error& e) {  // InputError, or the DH file's IoError
+          return e.what();
+        }
+        return {};
+      },
+      "ur3e|ur5e|ur10e|dh:FILE", "robot");
 }
 
 /// Worker threads at the CLI boundary: 0 = every hardware thread, 1 = the calling thread only.

@@ -1,6 +1,6 @@
 // toothprep demo: the main job on bundled sample data — a phantom molar is generated, planned,
 // simulated and reported; then a real lower first molar (FDI 36, with its neighbours 35 and 37, from
-// tests/data/real) gets a designed preparation that is planned and simulated the same way. The plan
+// the bundled real lower arch, tests/data/real/sjtu-case0-arch) gets a designed preparation that is planned and simulated the same way. The plan
 // summaries, the safety verdicts and the predicted deviation tables are printed. The demo replaces its
 // own earlier output; a plan the safety gate blocks keeps its toolpath for study (never a program) and
 // is still simulated, and the demo then exits 3.
@@ -64,14 +64,23 @@ Action add_demo(CLI::App& app, Context& ctx) {
 
     if (!*phantom_only) {
       // Real anatomy: no prepared scan exists, so the target is designed from the unprepared crown.
-      const std::filesystem::path real = std::filesystem::path(*data) / "real" / "sjtu-case0-lower-molar36";
-      const auto file = [&](int fdi) { return real / ("Ref_Mesh_Tag=0_FDI=" + std::to_string(fdi) + ".obj"); };
-      if (!std::filesystem::exists(file(36)))
-        throw IoError(file(36).string() + ": the bundled real molar is missing (pass --data DIR, or --phantom-only)");
+      // The bundled real lower arch (one closed mesh per crown): FDI 36 is designed between 35 and 37,
+      // its insertion axis searched near the arch's occlusal-plane normal, its outward direction from
+      // the arch curve, as `toothprep design --arch FILE --fdi 36` does.
+      const std::filesystem::path arch_file = std::filesystem::path(*data) / "real" / "sjtu-case0-arch" / "Ref_Lower_Mesh_Tag=0.obj";
+      if (!std::filesystem::exists(arch_file))
+        throw IoError(arch_file.string() + ": the bundled real arch is missing (pass --data DIR, or --phantom-only)");
       DesignJob dj;
-      dj.unprepared = read_checked_mesh(file(36), "unprepared tooth");
-      dj.unprepared_name = file(36).string();
-      dj.neighbours = {read_checked_mesh(file(35), "neighbouring tooth"), read_checked_mesh(file(37), "neighbouring tooth")};
+      try {
+        dj.arch = label_dental_arch<double>(read_checked_mesh(arch_file, "arch"), Jaw::lower);
+        dj.unprepared = dj.arch->at(36).mesh_S;
+      } catch (const InputError& e) {
+        throw InputError(arch_file.string() + ": " + e.what());
+      }
+      dj.arch_name = arch_file.string();
+      dj.fdi = 36;
+      dj.unprepared_name = arch_file.string() + " (FDI 36)";
+      for (const auto* n : dj.arch->neighbours(36)) dj.neighbours.push_back(n->mesh_S);
       dj.tooth = ToothKind::molar;
       dj.out = dir / "real36" / "design";
       say(ctx, "== real molar FDI 36 (neighbours 35, 37): design\n");
@@ -81,9 +90,11 @@ Action add_demo(CLI::App& app, Context& ctx) {
       rj.prep_name = (dj.out / "prepared.stl").string();
       rj.scan = design.scan;
       rj.original = dj.unprepared;
-      for (Eigen::Index f = 0; f < dj.unprepared.F.rows(); ++f) rj.scan_target_faces.push_back(static_cast<int>(f));
+      for (int f = 0; f < design.scan_target_faces; ++f) rj.scan_target_faces.push_back(f);
       rj.neighbours = design.neighbours;
       rj.tooth = ToothKind::molar;
+      rj.fdi = 36;
+      rj.tool_axis = design.axis;
       rj.outward = design.outward;
       rj.bur = job.bur;
       rj.out = dir / "real36" / "plan";

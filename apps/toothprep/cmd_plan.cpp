@@ -3,12 +3,13 @@
 #include "cli_common.hpp"
 #include "cli_util.hpp"
 #include "plan_job.hpp"
+#include "simulate_job.hpp"
 
 namespace toothprep::cli {
 
 Action add_plan(CLI::App& app, Context& ctx) {
   struct Args {
-    std::string design, prep, scan, original, neighbours, tooth, outward, bur = "flat:d=1.0,l=4.0", registration, handpiece, out;
+    std::string design, prep, scan, original, neighbours, tooth, outward, bur = "flat:d=1.0,l=4.0", registration, handpiece, out, robot = "ur3e";
     PlanJob defaults;
     bool allow_unsafe = false, force = false;
   };
@@ -29,6 +30,9 @@ Action add_plan(CLI::App& app, Context& ctx) {
       ->capture_default_str()
       ->check(bur_validator());
   app.add_option("--registration", a->registration, "X_BS: robot base <- scan, a 4x4 matrix file (mm)");
+  app.add_option("--robot", a->robot, "the arm the reachability is checked on: ur3e, ur5e, ur10e or dh:FILE (a DH table, docs/ur3e.md)")
+      ->capture_default_str()
+      ->check(robot_validator());
   app.add_option("--handpiece", a->handpiece, "handpiece geometry JSON (default: data/handpiece/default.json)");
   app.add_option("--out", a->out, "output directory (must be empty or new; see --force)")->required();
   auto& d = a->defaults;
@@ -51,6 +55,7 @@ Action add_plan(CLI::App& app, Context& ctx) {
     job.safety.threads = ctx.threads;
     namespace fs = std::filesystem;
     std::string prep = a->prep, scan = a->scan, original = a->original, neighbours = a->neighbours, tooth = a->tooth;
+    std::vector<int> design_target_faces;
     if (!a->design.empty()) {
       // A design folder: its files and what design.json says, unless an option says otherwise.
       const fs::path d = a->design;
@@ -91,13 +96,25 @@ Action add_plan(CLI::App& app, Context& ctx) {
       if (j.contains("warnings") && j["warnings"].is_array())
         for (const auto& w : j["warnings"])
           if (w.is_string()) job.input_warnings.push_back("design: " + w.get<std::string>());
+      // The scan's faces that are the target tooth (the design writes them first in scan.stl), used
+      // only when that scan.stl is the one planned with.
+      if (a->scan.empty() && j.contains("plan") && j["plan"].is_object() && j["plan"].contains("scan_target_faces")) {
+        const auto& t = j["plan"]["scan_target_faces"];
+        if (t.is_object() && t.value("first", -1) >= 0 && t.value("count", -1) > 0)
+          for (int f = 0; f < t["count"].get<int>(); ++f) design_target_faces.push_back(t["first"].get<int>() + f);
+      }
       job.design_dir = d.string();
     }
     if (prep.empty()) throw InputError("give --prep P.stl (the designed prepared tooth) or --design DIR");
     if (tooth.empty()) throw InputError("give --tooth (" + std::string(tooth_choices()) + ")");
     job.prep = read_checked_mesh(prep, "prepared tooth");
     job.prep_name = prep;
-    if (!scan.empty()) job.scan = read_checked_mesh(scan, "scan");
+    if (!scan.empty()) {
+      job.scan = read_checked_mesh(scan, "scan");
+      for (const int f : design_target_faces)
+        if (f >= job.scan->F.rows()) throw InputError(scan + ": design.json names target face " + std::to_string(f) + " of a scan with " + std::to_string(job.scan->F.rows()) + " faces");
+      job.scan_target_faces = std::move(design_target_faces);
+    }
     if (!original.empty()) job.original = read_checked_mesh(original, "original tooth");
     if (!neighbours.empty()) job.neighbours = read_checked_mesh(neighbours, "neighbouring teeth");
     const ToothArg t = parse_tooth_arg(tooth);
@@ -113,13 +130,22 @@ Action add_plan(CLI::App& app, Context& ctx) {
     job.bur_label = bur.label;
     if (!a->registration.empty()) job.registration_path = a->registration;
     if (!a->handpiece.empty()) job.handpiece_path = a->handpiece;
+    job.robot = a->robot;
     job.out = a->out;
     detail(ctx, "inputs: prepared %s, scan %s, original %s, neighbours %s; tooth %s; bur %s; %d threads\n", prep.c_str(),
            scan.empty() ? "-" : scan.c_str(), original.empty() ? "-" : original.c_str(), neighbours.empty() ? "-" : neighbours.c_str(),
            tooth_name(t).c_str(), bur.label.c_str(), ctx.threads);
     const auto res = run_plan(ctx, job);
     emit_json(ctx, res.summary);
-    return static_cast<int>(res.safe ? Exit::ok : Exit::plan_unsafe);
+    if (!res.safe) return static_cast<int>(Exit::plan_unsafe);
+    // The last check before a program stands: the plan simulated through the stock (0.05 mm dexels),
+    // no volume of the neighbours cut and no over-reduction of the design. A failure removes the
+    // program and marks plan.json unsafe (`simulate` at a finer resolution refines the prediction).
+    SimulateOptions so;
+    so.resolution_mm = 0.05;
+    so.threads = ctx.threads;
+    const auto sim = simulate_plan_dir(ctx, job.out, so);
+    return static_cast<int>(sim.safe ? Exit::ok : Exit::plan_unsafe);
   };
 }
 

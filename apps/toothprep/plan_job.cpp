@@ -2,6 +2,8 @@
 
 #include "plan_job.hpp"
 
+#include "toothprep/pose/robot_spec.hpp"
+
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -106,7 +108,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
     times.push_back(p.time_s);
     feeds.push_back(p.feed_mm_s);
   }
-  const auto robot = pose::ur3e<double>();
+  const pose::AnyRobotModel robot = pose::parse_robot_spec(job.robot);
   const auto reach = pose::check_reachability(robot, std::span<const Isometry3<double>>(X_BF), std::span<const double>(times));
 
   // The gate.
@@ -199,6 +201,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"warnings", dg.warnings},
                  {"input_warnings", job.input_warnings},
                  {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
+                 {"robot", std::string(pose::model_name(robot))},
                  {"reachable", reach.ok()},
                  {"unreachable_poses", reach.num_unreachable},
                  {"reach_problems",
@@ -237,7 +240,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
       say(ctx, "  %-14s %8zu %12.1f %10.1f\n", std::string(to_string(st.segment)).c_str(), st.points, st.length_mm, st.time_s);
   say(ctx, "  %-14s %8zu %12.1f %10.1f   (%.1f min)\n", "total", tp.points.size(), s.length_mm, s.time_s, s.time_s / 60.0);
   say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
-  say(ctx, "  UR3e: %s%s\n", reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
+  say(ctx, "  %s: %s%s\n", std::string(pose::model_name(robot)).c_str(), reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
       nominal ? " (nominal registration)" : "");
   if (obstacles)
     say(ctx, "  obstacles: %lld faces (target tooth identified by %s: %zu faces removed, %zu below the finishing line kept)\n",

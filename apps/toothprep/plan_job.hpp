@@ -32,6 +32,7 @@ struct PlanJob {
   std::vector<std::string> input_warnings; ///< warnings carried from the inputs (the design's), shown with the plan's
   int threads = 2;                         ///< worker threads (resolved: >= 1)
   std::optional<std::string> registration_path, handpiece_path;
+  std::string robot = "ur3e";               ///< the arm: ur3e, ur5e, ur10e or dh:FILE (pose/robot_spec.hpp)
   std::filesystem::path out;
   safety::PlanSafetyOptions safety;        ///< the gate's thresholds
   double margin_band_mm = 0.1;             ///< the target tooth more than this below its finishing line is an obstacle

@@ -288,6 +288,22 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
       resolution_mm, sim_s, rm.removed_total_mm3, rm.neighbour_intersection_mm3, rm.neighbours_checked ? "" : " (no neighbours given)");
   say(ctx, "predicted deviation (%s):\n%s", rep.convention.c_str(), format_deviation_table(out.table).c_str());
   print_verdict(ctx, "simulation", out.verdict);
+  // A plan whose simulated preparation fails a check keeps no robot program (`plan` wrote it when its
+  // own gate passed): run it again only after the cause is fixed and the plan made anew.
+  if (!out.safe && fs::exists(dir / "program.script")) {
+    fs::remove(dir / "program.script");
+    say(ctx, "  program.script removed: the simulated preparation fails a safety check\n");
+  }
+  // The executor reads plan.json's verdict: a failed simulation makes the plan unsafe there too.
+  if (!out.safe && plan_json && plan_json->value("safe", false)) {
+    nlohmann::json j = *plan_json;
+    j["safe"] = false;
+    j["program_written"] = false;
+    j["blocked_by_simulation"] = true;
+    const fs::path tmp_plan = dir / ".plan.json.tmp";
+    std::ofstream(tmp_plan) << j.dump(2) << "\n";
+    fs::rename(tmp_plan, dir / "plan.json");
+  }
   return out;
 }
 

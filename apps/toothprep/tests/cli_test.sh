@@ -40,6 +40,8 @@ expect_text bad_fdi "11-18, 21-28, 31-38, 41-48"
 check bad_bur_code 2 "$exe" plan --prep x.stl --tooth 36 --bur 847KR-016 --out "$work/x"
 expect_text bad_bur_code "856 round-end taper (012, 014, 016, 018, 021)"
 expect_text bad_bur_code "SF-10"
+check bad_robot 2 "$exe" plan --prep x.stl --tooth 36 --robot ur7 --out "$work/x"
+expect_text bad_robot "expected ur3e, ur5e, ur10e or dh:FILE"
 check burs 0 "$exe" burs
 expect_text burs "856"
 expect_text burs "round-end taper"
@@ -79,6 +81,7 @@ for f in toolpath.json toolpath.csv program.script report.html plan.json clearan
   [ -s "$work/plan/$f" ] || { echo "FAIL plan: $f missing"; fail=1; }
 done
 grep -q '"format_version": 1' "$work/plan/plan.json" || { echo "FAIL plan: plan.json has no format_version"; fail=1; }
+grep -q '"robot": "UR3e"' "$work/plan/plan.json" || { echo "FAIL plan: plan.json does not name the arm (UR3e by default)"; fail=1; }
 grep -q '"format_version": 1' "$work/case/truth.json" || { echo "FAIL phantom: truth.json has no format_version"; fail=1; }
 grep -q 'd=1.000000' "$work/plan.log" && { echo "FAIL plan: the bur is printed with six decimals"; fail=1; }
 # The same plan with one thread and with all of them, quietly, from a configuration file: the same path;
@@ -87,13 +90,14 @@ printf 'threads = 1\n[plan]\nbur = "SF-10"\n' > "$work/one.toml"
 check plan_threads1 0 "$exe" --config "$work/one.toml" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" \
   --original "$work/case/unprepared.stl" --tooth 36 --outward 0,1,0 --out "$work/plan_t1" -q
 check plan_threads0 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" \
-  --original "$work/case/unprepared.stl" --tooth molar --outward 0,1,0 --out "$work/plan_t0" --threads 0 -v
+  --original "$work/case/unprepared.stl" --tooth molar --outward 0,1,0 --out "$work/plan_t0" --threads 0 -v --robot ur5e
 cmp -s "$work/plan_t1/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: the toolpath depends on the thread count"; fail=1; }
 cmp -s "$work/plan/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: --threads 0 changed the toolpath"; fail=1; }
 expect_text plan_threads1 "safety gate: PASSED"
 [ "$(grep -c . "$work/plan_threads1.log")" -le 2 ] || { echo "FAIL -q: more than the verdict printed"; sed 's/^/    /' "$work/plan_threads1.log" | head; fail=1; }
 grep -q '"label": "SF-10' "$work/plan_t1/plan.json" || { echo "FAIL --config: the [plan] bur was not used"; fail=1; }
 expect_text plan_threads0 "threads"
+grep -q '"robot": "UR5e"' "$work/plan_t0/plan.json" || { echo "FAIL --robot: plan.json does not name the UR5e"; fail=1; }
 ls -a "$work" | grep -q '^\.plan\.' && { echo "FAIL plan: a temporary folder was left beside --out"; fail=1; }
 # A non-empty --out is refused without --force (nothing is planned, the earlier run stays whole) …
 check out_not_empty 1 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/scan.stl" --original "$work/case/unprepared.stl" \
