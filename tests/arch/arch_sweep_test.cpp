@@ -45,6 +45,8 @@ void expect_safe_if_accepted(const SweepRow& r, const safety::PlanSafetyOptions&
   ASSERT_TRUE(r.simulated) << r.name;
   EXPECT_EQ(r.neighbour_intersection_mm3, 0.0) << r.name << ": passed the gate, yet the simulated bur cuts "
                                                << r.neighbour_intersection_mm3 << " mm³ of the neighbours";
+  EXPECT_GE(r.min_in_situ_excl_mm, -0.1) << r.name << ": accepted, yet the simulated tooth lies " << -r.min_in_situ_excl_mm
+                                         << " mm inside the design";
 }
 
 void expect_posterior_plans(const SweepRow& r) {

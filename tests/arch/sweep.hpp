@@ -118,7 +118,7 @@ struct SweepRow {
   std::string name;
   int fdi = 0;
   ToothKind kind = ToothKind::molar;
-  std::string stage;            ///< where it stopped: "design", "outward", "plan", "gate", or "planned"
+  std::string stage;            ///< where it stopped: "design", "outward", "plan", "gate", "simulation", or "planned"
   bool accepted = false;        ///< a plan exists and passes the gate: the CLI writes its program.script
   std::string reason;           ///< why refused (empty when accepted)
   // Design.
@@ -334,6 +334,15 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
         }
       }
       split(row.deviation_s);
+      // As `toothprep plan` does after its gate: the simulated preparation must cut nothing of the
+      // neighbours and over-reduce the design by at most 0.1 mm away from the protection points.
+      if (row.accepted && (row.neighbour_intersection_mm3 > 0 || row.min_in_situ_excl_mm < -0.1)) {
+        row.accepted = false;
+        char why[200];
+        std::snprintf(why, sizeof why, "refused by the simulation: %.3f mm3 of the neighbours cut, deepest over-reduction %.3f mm (limit 0.1 mm)",
+                      row.neighbour_intersection_mm3, -row.min_in_situ_excl_mm);
+        return done("simulation", why);
+      }
     }
     return done(row.accepted ? "planned" : "gate", row.accepted ? "" : "refused by the safety gate: " + gate_reasons(row.gate));
   } catch (const InputError& e) {

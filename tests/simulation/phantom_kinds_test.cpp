@@ -53,6 +53,11 @@ TEST_P(PhantomKindTilt, SimulatedMatchesDesignAndSparesTheNeighbours) {
   ai.tooth = kt.kind;
   ai.outward_S = pc.outward_S;
   ai.unprepared_S = &pc.unprepared;
+  // What the bur must not touch besides the design, as `toothprep plan` hands it to the planner.
+  TriMesh<double> obstacles;
+  for (const auto& n : pc.neighbours) obstacles = obstacles.F.rows() ? concatenate(obstacles, n) : n;
+  if (pc.gingiva) obstacles = concatenate(obstacles, *pc.gingiva);
+  ai.obstacles_S = &obstacles;
   PlanOptions<double> o;
   o.rays.num_directions = 120;
   o.axial.max_layer_step_mm = 0.3;
