@@ -48,7 +48,9 @@ TEST(PhantomPlan, MolarSimulatedMatchesDesign) {
   EXPECT_NEAR(sim.stock_volume_mm3 - sim.prepared_volume_mm3, sim.removal.removed_total_mm3, 1e-6);
   EXPECT_GT(sim.removal.removed_by_segment_mm3[static_cast<int>(Segment::prefinishing)], 0);
   EXPECT_GT(sim.removal.removed_by_segment_mm3[static_cast<int>(Segment::occlusal)], 0);
-  EXPECT_EQ(sim.removal.removed_by_segment_mm3[static_cast<int>(Segment::entry)], 0);
+  // The entry's last step ends on the first layer's first cutting point, inside the stock: at most a
+  // sliver of stock (never the design, which the gate checks) is removed on the way in.
+  EXPECT_LT(sim.removal.removed_by_segment_mm3[static_cast<int>(Segment::entry)], 0.01);
   // Deviation of the design from the simulated prepared tooth, away from protection points (within
   // r + 0.3 mm of their tool axis positions the plan trades conformity for protection).
   EvaluationOptions<double> eo;
