@@ -238,7 +238,7 @@ TEST(PlanTrajectory, PlanIndexPerSampleAndInterpolation) {
   p.X_BC[2].translation() += Vec3<double>(0, 0.02, 0);
   p.time_s = {0, 0.011, 0.021};   // samples at 0, 2, …, 20 ms and the end at 21 ms
   p.plan_index = {7, 8, 9};
-  const auto t = plan_trajectory(ur, p, X_FC(), q_home);
+  const auto t = plan_trajectory(ur, p, X_FC_path(), q_home_path);
   ASSERT_TRUE(t.ok) << t.problem;
   EXPECT_EQ(t.plan_index, (std::vector<std::int64_t>{7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 9}));
   // τ = 2.5: halfway between samples 2 and 3.
