@@ -1,7 +1,7 @@
-# Installs the build's core and `ur` components into WORK_DIR/prefix, then configures, builds and runs
+# Installs the build's `dev` (headers, CMake package), unnamed (the toothprep program) and `ur` components into WORK_DIR/prefix, then configures, builds and runs
 # the consumer in SOURCE_DIR against it.
 file(REMOVE_RECURSE ${WORK_DIR})
-foreach(component Unspecified ur)
+foreach(component dev Unspecified ur)
   execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix --component ${component}
                   RESULT_VARIABLE rc)
   if(rc)
