@@ -245,7 +245,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   if (obstacles)
     say(ctx, "  obstacles: %lld faces (target tooth identified by %s: %zu faces removed, %zu below the finishing line kept)\n",
         static_cast<long long>(obstacles->mesh.F.rows()), target_rule.c_str(), obstacles->num_removed, obstacles->num_kept_below_margin);
-  print_verdict(ctx, "safety gate", res.safety);
+  print_verdict(ctx, "safety gate", res.safety, res.safety.safe());
   std::string listed;
   for (const auto& f : files) listed += (listed.empty() ? "" : ",") + f.get<std::string>();
   say(ctx, "  wrote %s/{%s}\n", out.target().string().c_str(), listed.c_str());

@@ -46,9 +46,13 @@ inline nlohmann::json to_json(const safety::PlanSafety& s) {
 }
 
 /// Prints the verdict: one line per check, the blocking ones with their reason. With -q only the verdict
-/// and the checks that did not pass.
-inline void print_verdict(const Context& ctx, const char* what, const safety::PlanSafety& s) {
-  say_always(ctx, "  %s: %s\n", what, s.safe() ? "PASSED (every check)" : "BLOCKED");
+/// and the checks that did not pass. `safe` is the caller's verdict: the gate blocks on a check it could
+/// not run, the simulation only on one that found something (a missing neighbours.stl is reported).
+inline void print_verdict(const Context& ctx, const char* what, const safety::PlanSafety& s, bool safe) {
+  std::size_t not_run = 0;
+  for (const auto& c : s.checks) not_run += c.status == safety::CheckStatus::not_checked;
+  const std::string passed = not_run == 0 ? "PASSED (every check)" : "PASSED (" + std::to_string(not_run) + " check not run)";
+  say_always(ctx, "  %s: %s\n", what, safe ? passed.c_str() : "BLOCKED");
   for (const auto& c : s.checks) {
     if (c.passed() && ctx.verbosity < 1) continue;
     const char* tag = c.passed() ? "ok     " : c.status == safety::CheckStatus::failed ? "FAILED " : "NOT RUN";

@@ -287,7 +287,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   say(ctx, "simulated %s at %.3f mm in %.2f s: removed %.2f mm3; neighbour intersection %.4f mm3%s\n", dir.string().c_str(),
       resolution_mm, sim_s, rm.removed_total_mm3, rm.neighbour_intersection_mm3, rm.neighbours_checked ? "" : " (no neighbours given)");
   say(ctx, "predicted deviation (%s):\n%s", rep.convention.c_str(), format_deviation_table(out.table).c_str());
-  print_verdict(ctx, "simulation", out.verdict);
+  print_verdict(ctx, "simulation", out.verdict, out.safe);
   // A plan whose simulated preparation fails a check keeps no robot program (`plan` wrote it when its
   // own gate passed): run it again only after the cause is fixed and the plan made anew.
   if (!out.safe && fs::exists(dir / "program.script")) {

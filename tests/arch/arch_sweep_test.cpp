@@ -22,13 +22,13 @@ using namespace toothprep::sweep;
 
 /// An accepted plan held to the facts: every gate check passed with its value on the right side of its
 /// threshold, the path reachable, and the simulation (which the gate does not run) leaving the
-/// neighbours untouched. A refused tooth must name its reason.
+/// neighbours untouched. A refused tooth must name its reason; one refused by the gate, a blocking check.
 void expect_safe_if_accepted(const SweepRow& r, const safety::PlanSafetyOptions& g) {
   std::cout << row_line(r) << std::endl;
   ASSERT_FALSE(r.stage.empty());
   if (!r.accepted) {
     EXPECT_FALSE(r.reason.empty()) << r.name << ": refused without a reason";
-    if (r.gated) {
+    if (r.stage == "gate") {
       EXPECT_FALSE(r.gate.blocking().empty()) << r.name << ": refused by the gate, yet no check blocks";
     }
     return;

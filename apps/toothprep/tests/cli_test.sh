@@ -94,7 +94,7 @@ check plan_threads0 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work
 cmp -s "$work/plan_t1/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: the toolpath depends on the thread count"; fail=1; }
 cmp -s "$work/plan/toolpath.csv" "$work/plan_t0/toolpath.csv" || { echo "FAIL threads: --threads 0 changed the toolpath"; fail=1; }
 expect_text plan_threads1 "safety gate: PASSED"
-[ "$(grep -c . "$work/plan_threads1.log")" -le 2 ] || { echo "FAIL -q: more than the verdict printed"; sed 's/^/    /' "$work/plan_threads1.log" | head; fail=1; }
+grep -vE '^  (safety gate|simulation): |^    NOT RUN ' "$work/plan_threads1.log" | grep -q . && { echo "FAIL -q: more than the verdicts printed"; sed 's/^/    /' "$work/plan_threads1.log" | head; fail=1; }
 grep -q '"label": "SF-10' "$work/plan_t1/plan.json" || { echo "FAIL --config: the [plan] bur was not used"; fail=1; }
 expect_text plan_threads0 "threads"
 grep -q '"robot": "UR5e"' "$work/plan_t0/plan.json" || { echo "FAIL --robot: plan.json does not name the UR5e"; fail=1; }
@@ -165,21 +165,34 @@ expect_text plan_real "every pose reachable"
 check simulate_not_a_plan 1 "$exe" simulate --plan "$work/case"
 expect_text simulate_not_a_plan "toolpath.json"
 
-# The gate on real anatomy: the lower first premolar FDI 34 between its neighbours 33 and 35 (bundled
-# crowns). The current planner keeps the bur inside the finishing line, which here comes within the
-# bur clearance of the neighbours: the plan is blocked, exit 3, and no robot program exists afterwards —
-# also not the one an earlier run left in the same folder (replaced with --force).
+# Real anatomy: the lower first premolar FDI 34 between its neighbours 33 and 35 (bundled crowns). It
+# plans safely: the gate and plan's own simulation pass and the robot program is written. Asked for a
+# handpiece clearance this real mouth cannot give (4 mm from the scan), the same plan is blocked, exit 3,
+# and no robot program exists afterwards — also not the one an earlier run left in the same folder
+# (replaced with --force).
 ant="$data/real/sjtu-case0-lower-anterior"
 check design_34 0 "$exe" design --unprepared "$ant/Ref_Mesh_Tag=0_FDI=34.obj" \
   --neighbours "$ant/Ref_Mesh_Tag=0_FDI=33.obj,$real/Ref_Mesh_Tag=0_FDI=35.obj" --tooth premolar --out "$work/design34"
 ow34=$(python3 -c "import json,sys; print(','.join(str(v) for v in json.load(open(sys.argv[1]))['outward']['direction']))" "$work/design34/design.json")
-cp -r "$work/plan" "$work/plan34"   # an earlier, safe run's folder: program.script, simulated.stl, simulation.json …
 plan34=(plan --prep "$work/design34/prepared.stl" --scan "$work/design34/scan.stl" --original "$work/design34/unprepared.stl"
   --neighbours "$work/design34/neighbours.stl" --tooth premolar --outward "$ow34")
+check plan34_safe 0 "$exe" "${plan34[@]}" --out "$work/plan34s"
+expect_text plan34_safe "safety gate: PASSED"
+expect_text plan34_safe "simulation: PASSED"
+[ -s "$work/plan34s/program.script" ] || { echo "FAIL plan34_safe: no program.script"; fail=1; }
+python3 - "$work/plan34s/simulation.json" <<'PY' || fail=1
+import json, sys
+s = json.load(open(sys.argv[1]))
+if not (s["safe"] is True and s["neighbours_checked"] and s["neighbour_intersection_mm3"] == 0):
+    print("FAIL plan34_safe: simulation.json", json.dumps(s)[:400]); sys.exit(1)
+PY
+cp -r "$work/plan" "$work/plan34"   # an earlier, safe run's folder: program.script, simulated.stl, simulation.json …
+plan34+=(--handpiece-clearance 4)
 check plan_unsafe 3 "$exe" "${plan34[@]}" --out "$work/plan34" --force
 expect_text plan_unsafe "BLOCKED"
 expect_text plan_unsafe "FAILED"
 expect_text plan_unsafe "program.script was NOT written"
+expect_text plan_unsafe "handpiece_clearance"
 for f in program.script toolpath.json toolpath.csv simulated.stl simulation.json deviation_map.ply; do
   [ -e "$work/plan34/$f" ] && { echo "FAIL plan_unsafe: $f exists after a blocked plan"; fail=1; }
 done
@@ -200,7 +213,7 @@ if not ok:
 PY
 check simulate_blocked 1 "$exe" simulate --plan "$work/plan34"
 expect_text simulate_blocked "blocked"
-# --allow-unsafe keeps the toolpath for study, never the program; simulate then finds the neighbour cut.
+# --allow-unsafe keeps the toolpath for study, never the program.
 check plan_allow_unsafe 3 "$exe" "${plan34[@]}" --out "$work/plan34u" --allow-unsafe
 [ -s "$work/plan34u/toolpath.json" ] || { echo "FAIL plan_allow_unsafe: toolpath.json missing"; fail=1; }
 [ -e "$work/plan34u/program.script" ] && { echo "FAIL plan_allow_unsafe: program.script written"; fail=1; }
@@ -211,6 +224,9 @@ if [ -x "$ur3e" ]; then
   expect_text ur3e_refuses_unsafe "safety gate"
   [ -e "$work/plan34u/program.script" ] && { echo "FAIL ur3e_refuses_unsafe: program.script written"; fail=1; }
 fi
+# simulate judges a toolpath against the folder's neighbours.stl: given one that occupies the tooth
+# itself (the unprepared crown), it must find the cut and refuse, exit 3.
+cp "$work/design34/unprepared.stl" "$work/plan34u/neighbours.stl"
 check simulate_unsafe 3 "$exe" simulate --plan "$work/plan34u" --resolution 0.05 --json
 expect_text simulate_unsafe '"neighbour_intersection"'
 expect_text simulate_unsafe "FAILED"
