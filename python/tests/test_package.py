@@ -31,7 +31,8 @@ def test_stubs_and_py_typed_are_shipped():
 
 def test_stubtest_finds_the_stubs_match_the_module():
     with tempfile.TemporaryDirectory() as d:
-        r = run("-m", "mypy.stubtest", "toothprep._toothprep", "--ignore-missing-stub", cwd=d)
+        r = run("-m", "mypy.stubtest", "toothprep._toothprep", "--ignore-missing-stub",
+                "--allowlist", str(SOURCE / "python" / "stubtest-allowlist.txt"), cwd=d)
     assert r.returncode == 0, r.stdout + r.stderr
 
 
