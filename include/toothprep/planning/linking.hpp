@@ -11,7 +11,8 @@
 ///   crossing, across, and down. A move that is neither is a failure (`ok()` false, `failure()` says
 ///   where): the builder still completes the path, for study, but the plan must not run;
 /// - an interpolated point of a *cutting* move that would cut into the design (the chord of a convex
-///   wall between two contacts) is moved out along its ray until the bur only touches the design;
+///   wall between two contacts) is moved out along its ray until the bur only touches the design (or,
+///   where that is more than the step away, lifted onto the material it passes over);
 ///   then it is handed to the guard, which may move it (inward along its ray, or re-dropped) so the
 ///   bur keeps the clearance from the obstacles (recorded with its depth in the design); the step is
 ///   then refined until consecutive points are again at most the step apart.
@@ -47,6 +48,10 @@ struct PathGuard {
   /// cuts into the design (a chord across a convex wall, or past a ridge): out along its ray to
   /// where the bur just touches the design; nullopt when p does not cut the design (it stays).
   std::function<std::optional<Vec3<S>>(const Vec3<S>&)> touch;
+  /// The tip height at which the bur lowered at an XY rests on the design (a drop); nullopt where it
+  /// meets nothing. Used for a chord point that moving out along its ray clears only far away (more than
+  /// the step): the material under the chord is a bump the bur passes over, so the point is lifted.
+  std::function<std::optional<S>(const Vec2<S>&)> lift;
   /// How deep the design reaches into the bur at p (0 when it does not): measured at the points
   /// interpolated on a cutting move from or to a protection point, which cut the design too.
   std::function<S(const Vec3<S>&)> depth;
@@ -109,77 +114,9 @@ class PathBuilder {
                                            ? ProtectionCause::neighbour
                                            : ProtectionCause::footprint;
     if (d > step_) {
-      // Inserted points, refined until the guard's moves leave no gap above the step.
-      // Touched chord points that cannot be refined to the step (the design's boundary jumps
-      // between them) are given up: the move is refined again without them.
-      const int n0 = int(std::ceil(double(d / step_) - 1e-12));
-      bool use_touch = true;
-      for (int n = n0, round = 0;; ++round) {
-        std::vector<PlannedPoint<S>> ins;
-        ins.reserve(std::size_t(n));
-        bool good = true;
-        int moved = 0, touched = 0;
-        for (int k = 1; k < n && good; ++k) {
-          Vec3<S> x = p + (S(k) / S(n)) * (q - p);
-          bool on_design = false;
-          if (drop) {
-            const auto z = (*drop)(Vec2<S>(x.x(), x.y()));
-            if (z) x.z() = *z;
-            on_design = bool(z);
-          }
-          if (use_touch && !drop && guard_ && guard_->touch) {
-            // Within the step of where it was (a chord cutting the design by more than that is
-            // no chordal error: it is left as it is, for the gate to see).
-            if (const auto t = guard_->touch(x); t && (*t - x).norm() <= step_) {
-              x = *t;
-              on_design = true;
-              ++touched;
-            }
-          }
-          PlannedPoint<S> r{x, layer, on_design, S(0)};
-          if (guard_ && guard_->cut) {
-            const auto g = guard_->cut(x, bool(drop));
-            if (!g) {
-              fail("no position near (" + fmt(x) + ") on the " + std::string(to_string(seg)) + " move keeps the bur clear of the obstacles");
-              good = false;
-              break;
-            }
-            if (g->p != x) {
-              r = *g;
-              r.layer = layer;
-              ++moved;
-            }
-          }
-          if ((from_prot || to_prot) && r.penetration_mm <= 0 && guard_ && guard_->depth) {
-            const S pen = guard_->depth(r.p);
-            if (pen > 0) {
-              r.penetration_mm = pen;
-              r.cause = move_cause;
-            }
-          }
-          ins.push_back(r);
-        }
-        bool within = good;
-        Vec3<S> prev = p;
-        for (const auto& r : ins) {
-          within = within && (r.p - prev).norm() <= step_ * (S(1) + S(1e-9));
-          prev = r.p;
-        }
-        within = within && (q - prev).norm() <= step_ * (S(1) + S(1e-9));
-        if (!within && good && round >= 2 && touched > 0 && use_touch) {
-          use_touch = false;
-          n = n0;
-          round = -1;
-          continue;
-        }
-        if (within || round >= 5 || !good) {
-          guarded_ += moved;
-          touched_ += touched;
-          for (const auto& r : ins) push(r.p, seg, layer, r.contact, r.penetration_mm, r.cause);
-          break;
-        }
-        n *= 2;
-      }
+      const auto made = interpolate(p, q, layer, drop, from_prot || to_prot, move_cause, seg);
+      if (made)
+        for (const auto& r : *made) push(r.p, seg, layer, r.contact, r.penetration_mm, r.cause);
     }
     push(q, seg, layer, contact, penetration_mm, cause);
   }
@@ -286,6 +223,93 @@ class PathBuilder {
   }
 
  private:
+  using Drop = std::function<std::optional<S>(const Vec2<S>&)>;
+
+  /// One interpolated point of a cutting move at x: dropped onto the design (with `drop`), else moved
+  /// out to touch the design where the bur there cuts into it, then handed to the guard for the
+  /// obstacles, and measured when the move starts or ends at a protection point. nullopt (and a
+  /// failure recorded) when no position near x keeps the bur clear of the obstacles.
+  std::optional<PlannedPoint<S>> interpolated_point(Vec3<S> x, int layer, const Drop* drop, bool measure, ProtectionCause move_cause,
+                                                    Segment seg, int& moved, int& touched) {
+    bool on_design = false;
+    if (drop) {
+      const auto z = (*drop)(Vec2<S>(x.x(), x.y()));
+      if (z) x.z() = *z;
+      on_design = bool(z);
+    } else if (guard_ && guard_->touch) {
+      if (auto t = guard_->touch(x)) {
+        if ((*t - x).norm() > step_ && guard_->lift)
+          if (const auto z = guard_->lift(Vec2<S>(x.x(), x.y())); z && *z >= x.z()) t = Vec3<S>(x.x(), x.y(), *z);
+        x = *t;
+        on_design = true;
+        ++touched;
+      }
+    }
+    PlannedPoint<S> r{x, layer, on_design, S(0)};
+    if (guard_ && guard_->cut) {
+      const auto g = guard_->cut(x, bool(drop));
+      if (!g) {
+        fail("no position near (" + fmt(x) + ") on the " + std::string(to_string(seg)) + " move keeps the bur clear of the obstacles");
+        return std::nullopt;
+      }
+      if (g->p != x) {
+        r = *g;
+        r.layer = layer;
+        ++moved;
+      }
+    }
+    if (measure && r.penetration_mm <= 0 && guard_ && guard_->depth) {
+      const S pen = guard_->depth(r.p);
+      if (pen > 0) {
+        r.penetration_mm = pen;
+        r.cause = move_cause;
+      }
+    }
+    return r;
+  }
+
+  /// The points strictly between p and q of a straight cutting move: evenly spaced at most the step
+  /// apart, each made by `interpolated_point`; where those moves (touching, the guard) leave a gap
+  /// above the step, the gap alone is subdivided again, its new points made the same way, for a few
+  /// rounds. The local refinement keeps every touched point (a chord never cuts the design) and costs
+  /// only the points of the gaps, not of the whole move.
+  std::optional<std::vector<PlannedPoint<S>>> interpolate(const Vec3<S>& p, const Vec3<S>& q, int layer, const Drop* drop, bool measure,
+                                                          ProtectionCause move_cause, Segment seg) {
+    const S tol = step_ * (S(1) + S(1e-9));
+    int moved = 0, touched = 0;
+    const auto make = [&](const Vec3<S>& a, const Vec3<S>& b, std::vector<PlannedPoint<S>>& out) {
+      const int n = int(std::ceil(double((b - a).norm() / step_) - 1e-12));
+      for (int k = 1; k < n; ++k) {
+        const auto r = interpolated_point(a + (S(k) / S(n)) * (b - a), layer, drop, measure, move_cause, seg, moved, touched);
+        if (!r) return false;
+        out.push_back(*r);
+      }
+      return true;
+    };
+    std::vector<PlannedPoint<S>> pts;
+    if (!make(p, q, pts)) return std::nullopt;
+    for (int round = 0; round < 6; ++round) {
+      std::vector<PlannedPoint<S>> out;
+      out.reserve(pts.size());
+      bool refined = false;
+      Vec3<S> prev = p;
+      for (std::size_t i = 0; i <= pts.size(); ++i) {
+        const Vec3<S>& next = i < pts.size() ? pts[i].p : q;
+        if ((next - prev).norm() > tol) {
+          if (!make(prev, next, out)) return std::nullopt;
+          refined = true;
+        }
+        if (i < pts.size()) out.push_back(pts[i]);
+        prev = next;
+      }
+      pts = std::move(out);
+      if (!refined) break;
+    }
+    guarded_ += moved;
+    touched_ += touched;
+    return pts;
+  }
+
   static std::string fmt1(S v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3f", double(v));

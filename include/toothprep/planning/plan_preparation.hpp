@@ -517,8 +517,11 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
     }
     return out;
   };
-  // A chord point that cuts the design: pushed in from outside along its ray to the touching
-  // position (the flute and the shank, as every cutter location).
+  // A chord point that cuts the design: moved out along its ray to the nearest position where the
+  // bur (flute and shank) only touches the design, found by bisection on the same overlap measure
+  // that judges every cutter location. Bisection from the point outward, rather than a push from
+  // outside, keeps a point that sits clear under an overhang of the wall where it is, and the point
+  // it returns is clear by that measure (a push can stop at a part of the wall the point never meets).
   guard.touch = [&](const Vec3<S>& x) -> std::optional<Vec3<S>> {
     if (design_proved_clear(x)) return std::nullopt;
     if (overlap(x) <= ptol) return std::nullopt;
@@ -526,12 +529,20 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
     const S rho = v.norm();
     if (!(rho > S(0))) return std::nullopt;
     const Vec2<S> d = v / rho;
-    const Vec2<S> from(centre + std::max(r_out, rho + S(1)) * d), to(x.x(), x.y());
-    const auto lam = push(from, to, x.z());
-    if (!lam) return std::nullopt;
-    const Vec2<S> c(from + *lam * (to - from));
-    return Vec3<S>(c.x(), c.y(), x.z());
+    const auto at = [&](S s) { return Vec3<S>(x.x() + s * d.x(), x.y() + s * d.y(), x.z()); };
+    S lo = 0, hi = std::max(opt.max_step_mm, S(0.01));
+    while (overlap(at(hi)) > ptol) {
+      lo = hi;
+      hi *= 2;
+      if (rho + hi > r_out + S(1)) return std::nullopt;
+    }
+    while (hi - lo > S(1e-4)) {
+      const S mid = (lo + hi) / 2;
+      (overlap(at(mid)) > ptol ? lo : hi) = mid;
+    }
+    return at(hi);
   };
+  guard.lift = [&](const Vec2<S>& xy) { return drop(xy); };
   guard.depth = [&](const Vec3<S>& p) -> S {
     if (design_proved_clear(p)) return S(0);
     const S d = overlap(p);
