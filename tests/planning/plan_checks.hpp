@@ -135,13 +135,17 @@ void check_plan(const PlanResult<double>& res, const M& prepared_S, const MatX3<
   EXPECT_EQ(outside, 0) << what;
   // Step and time.
   double t = 0, worst_step = 0;
+  std::size_t worst_at = 0;
   for (std::size_t i = 1; i < tp.points.size(); ++i) {
     const double l = (tp.points[i].p_T - tp.points[i - 1].p_T).norm();
-    worst_step = std::max(worst_step, l);
+    if (l > worst_step) worst_step = l, worst_at = i;
     t += l / opt.feeds.feed(tp.points[i].segment);
     EXPECT_EQ(tp.points[i].feed_mm_s, opt.feeds.feed(tp.points[i].segment));
   }
-  EXPECT_LE(worst_step, opt.max_step_mm + 1e-9) << what;
+  EXPECT_LE(worst_step, opt.max_step_mm + 1e-9)
+      << what << ": the step into point " << worst_at << " (" << to_string(tp.points[worst_at].segment) << ", layer "
+      << tp.points[worst_at].layer << ") from " << tp.points[worst_at ? worst_at - 1 : 0].p_T.transpose() << " to "
+      << tp.points[worst_at].p_T.transpose();
   EXPECT_NEAR(tp.total_time_s(), t, 1e-9 * t) << what;
   EXPECT_NEAR(res.summary.time_s, t, 1e-9 * t) << what;
   // Footprint below the top of the unprepared tooth.

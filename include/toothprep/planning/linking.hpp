@@ -52,6 +52,7 @@ struct PathGuard {
   /// meets nothing. Used for a chord point that moving out along its ray clears only far away (more than
   /// the step): the material under the chord is a bump the bur passes over, so the point is lifted.
   std::function<std::optional<S>(const Vec2<S>&)> lift;
+  S max_lift = S(0.5);   ///< the highest such lift, mm (the planner sets the bur radius)
   /// How deep the design reaches into the bur at p (0 when it does not): measured at the points
   /// interpolated on a cutting move from or to a protection point, which cut the design too.
   std::function<S(const Vec3<S>&)> depth;
@@ -229,19 +230,28 @@ class PathBuilder {
   /// out to touch the design where the bur there cuts into it, then handed to the guard for the
   /// obstacles, and measured when the move starts or ends at a protection point. nullopt (and a
   /// failure recorded) when no position near x keeps the bur clear of the obstacles.
-  std::optional<PlannedPoint<S>> interpolated_point(Vec3<S> x, int layer, const Drop* drop, bool measure, ProtectionCause move_cause,
-                                                    Segment seg, int& moved, int& touched) {
+  std::optional<PlannedPoint<S>> interpolated_point(Vec3<S> x, int layer, const Drop* drop, bool touch, bool measure,
+                                                    ProtectionCause move_cause, Segment seg, int& moved, int& touched) {
     bool on_design = false;
     if (drop) {
       const auto z = (*drop)(Vec2<S>(x.x(), x.y()));
       if (z) x.z() = *z;
       on_design = bool(z);
-    } else if (guard_ && guard_->touch) {
-      if (auto t = guard_->touch(x)) {
-        if ((*t - x).norm() > step_ && guard_->lift)
-          if (const auto z = guard_->lift(Vec2<S>(x.x(), x.y())); z && *z >= x.z()) t = Vec3<S>(x.x(), x.y(), *z);
-        x = *t;
-        on_design = true;
+    } else if (touch && guard_ && guard_->touch) {
+      if (const auto t = guard_->touch(x)) {
+        // Out along the ray to the touching position; where that is more than the step and lifting is
+        // the smaller move (a low bump of the shoulder, not the wall above it), lifted onto the bump
+        // instead, no higher than `max_lift`. A lifted point rests on the material from above: an
+        // interpolated point, judged with the chordal tolerance, not a contact of the wall.
+        const S out = (*t - x).norm();
+        std::optional<S> z;
+        if (out > step_ && guard_->lift) z = guard_->lift(Vec2<S>(x.x(), x.y()));
+        if (z && *z >= x.z() && *z - x.z() <= std::min(out, guard_->max_lift)) {
+          x.z() = *z;
+        } else {
+          x = *t;
+          on_design = true;
+        }
         ++touched;
       }
     }
@@ -272,23 +282,27 @@ class PathBuilder {
   /// apart, each made by `interpolated_point`; where those moves (touching, the guard) leave a gap
   /// above the step, the gap alone is subdivided again, its new points made the same way, for a few
   /// rounds. The local refinement keeps every touched point (a chord never cuts the design) and costs
-  /// only the points of the gaps, not of the whole move.
+  /// only the points of the gaps, not of the whole move. A gap still open after them (the touching
+  /// position jumps: under an overhang, or from a bump onto the wall) is filled with points on the
+  /// straight line, not touched: where those cut the design they are not protection points, so the
+  /// gate's cutting-depth check sees them.
   std::optional<std::vector<PlannedPoint<S>>> interpolate(const Vec3<S>& p, const Vec3<S>& q, int layer, const Drop* drop, bool measure,
                                                           ProtectionCause move_cause, Segment seg) {
     const S tol = step_ * (S(1) + S(1e-9));
     int moved = 0, touched = 0;
-    const auto make = [&](const Vec3<S>& a, const Vec3<S>& b, std::vector<PlannedPoint<S>>& out) {
+    const auto make = [&](const Vec3<S>& a, const Vec3<S>& b, bool touch, std::vector<PlannedPoint<S>>& out) {
       const int n = int(std::ceil(double((b - a).norm() / step_) - 1e-12));
       for (int k = 1; k < n; ++k) {
-        const auto r = interpolated_point(a + (S(k) / S(n)) * (b - a), layer, drop, measure, move_cause, seg, moved, touched);
+        const auto r = interpolated_point(a + (S(k) / S(n)) * (b - a), layer, drop, touch, measure, move_cause, seg, moved, touched);
         if (!r) return false;
         out.push_back(*r);
       }
       return true;
     };
     std::vector<PlannedPoint<S>> pts;
-    if (!make(p, q, pts)) return std::nullopt;
-    for (int round = 0; round < 6; ++round) {
+    if (!make(p, q, true, pts)) return std::nullopt;
+    constexpr int touching_rounds = 6;
+    for (int round = 0; round <= touching_rounds; ++round) {
       std::vector<PlannedPoint<S>> out;
       out.reserve(pts.size());
       bool refined = false;
@@ -296,7 +310,7 @@ class PathBuilder {
       for (std::size_t i = 0; i <= pts.size(); ++i) {
         const Vec3<S>& next = i < pts.size() ? pts[i].p : q;
         if ((next - prev).norm() > tol) {
-          if (!make(prev, next, out)) return std::nullopt;
+          if (!make(prev, next, round < touching_rounds, out)) return std::nullopt;
           refined = true;
         }
         if (i < pts.size()) out.push_back(pts[i]);

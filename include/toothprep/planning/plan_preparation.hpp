@@ -536,13 +536,14 @@ PlanResult<S> plan_with_cutter(const C& flute, const ContactMesh<S>& cm, const P
       hi *= 2;
       if (rho + hi > r_out + S(1)) return std::nullopt;
     }
-    while (hi - lo > S(1e-4)) {
+    while (hi - lo > S(1e-6)) {
       const S mid = (lo + hi) / 2;
       (overlap(at(mid)) > ptol ? lo : hi) = mid;
     }
     return at(hi);
   };
   guard.lift = [&](const Vec2<S>& xy) { return drop(xy); };
+  guard.max_lift = R_flute;
   guard.depth = [&](const Vec3<S>& p) -> S {
     if (design_proved_clear(p)) return S(0);
     const S d = overlap(p);
