@@ -141,3 +141,42 @@ TEST(Deviation, SignComesFromTheSideOfThePreparedSolidAcrossAThinFeature) {
   EXPECT_NEAR(r.signed_mm[2], 0.3, 2e-3);
   EXPECT_NEAR(r.signed_mm[3], -0.2, 2e-3);
 }
+
+// Inside a prepared solid with a re-entrant edge, the closest point of the surface can be that edge,
+// off to the side of every face's normal line; the sign must still say "material left". The prepared
+// solid is an L-shaped prism (the square [0,2]×[0,2] without its corner [1,2]×[1,2], z in [0,1]); a
+// sample at (0.7, 0.7, 0.5) lies inside it, 0.424 mm from the re-entrant edge x = y = 1, whichever way
+// the design's normal there points.
+TEST(Deviation, SignInsideARecessIsMaterialLeftWhateverTheDesignNormal) {
+  TriMesh<double> m;
+  const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  m.V.resize(12, 3);
+  for (int i = 0; i < 6; ++i) {
+    m.V.row(i) << L[i][0], L[i][1], 0;
+    m.V.row(i + 6) << L[i][0], L[i][1], 1;
+  }
+  std::vector<Eigen::RowVector3i> f;
+  for (int i = 0; i < 6; ++i) {  // walls, outward (the polygon runs counter-clockwise seen from +z)
+    const int j = (i + 1) % 6;
+    f.push_back({i, j, j + 6});
+    f.push_back({i, j + 6, i + 6});
+  }
+  for (const auto& t : {Eigen::RowVector3i(0, 1, 2), Eigen::RowVector3i(0, 2, 3), Eigen::RowVector3i(0, 3, 4), Eigen::RowVector3i(0, 4, 5)}) {
+    f.push_back({t[0], t[2], t[1]});              // bottom, facing −z
+    f.push_back({t[0] + 6, t[1] + 6, t[2] + 6});  // top, facing +z
+  }
+  m.F.resize(Eigen::Index(f.size()), 3);
+  for (std::size_t i = 0; i < f.size(); ++i) m.F.row(Eigen::Index(i)) = f[i];
+  const AabbTree<double> tree(m);
+  const Vec3<double> d = Vec3<double>(1, 1, 0).normalized();
+  SurfaceSamples<double> s;
+  s.points.resize(2, 3);
+  s.normals.resize(2, 3);
+  s.points.row(0) << 0.7, 0.7, 0.5;
+  s.points.row(1) << 0.7, 0.7, 0.5;
+  s.normals.row(0) = (-d).transpose();
+  s.normals.row(1) = d.transpose();
+  const auto r = signed_deviation(s, tree);
+  EXPECT_NEAR(r.signed_mm[0], 0.3 * std::sqrt(2.0), 1e-9) << "design normal pointing away from the edge";
+  EXPECT_NEAR(r.signed_mm[1], 0.3 * std::sqrt(2.0), 1e-9) << "design normal pointing at the edge";
+}

@@ -130,6 +130,9 @@ template <class S>
 struct DeviationOptions {
   S histogram_range_mm = S(0.5);
   int histogram_bins = 50;
+  /// Beyond this distance from the prepared surface, a sample whose closest point lies on an edge or a
+  /// corner of it takes its sign from rays (is it inside the prepared solid?), mm.
+  S side_by_rays_beyond_mm = S(0.02);
   /// Samples within this distance of any of `exclude_points` (design frame) are left out of the
   /// statistics (e.g. the tool positions of protection points, where the plan trades conformity).
   std::vector<Vec3<S>> exclude_points = {};
@@ -212,6 +215,27 @@ void parallel_chunks(std::size_t n, int threads, F&& f) {
 }
 }  // namespace detail
 
+namespace detail {
+
+/// Whether `p` lies inside the closed, outward-oriented prepared mesh: three rays (along the design's
+/// normal `n`, against it, and askew) each vote inside when the first face they meet faces away from
+/// them (they leave the solid there); no hit votes outside. The majority decides, so one ray grazing
+/// an edge does not.
+template <class S>
+bool inside_prepared(const AabbTree<S>& prepared, const std::vector<std::size_t>& leaf_of, const Vec3<S>& p, const Vec3<S>& n) {
+  const Vec3<S> skew = (n + Vec3<S>(S(0.31), S(-0.57), S(0.76))).normalized();
+  int inside = 0;
+  for (const Vec3<S>& d : {n, Vec3<S>(-n), skew}) {
+    const auto h = prepared.ray(p, d);
+    if (!h.hit || h.face < 0) continue;
+    const auto& t = prepared.triangle(leaf_of[static_cast<std::size_t>(h.face)]);
+    inside += (t.b - t.a).cross(t.c - t.a).dot(d) > 0;
+  }
+  return inside >= 2;
+}
+
+}  // namespace detail
+
 /// Deviations of design samples (design frame D) against a prepared mesh held in `prepared` (frame P),
 /// with the design placed in P by X_PD. Results stay in D. Signs follow `kDeviationConvention`;
 /// a sample exactly on the prepared surface gives 0.
@@ -244,14 +268,19 @@ DeviationResult<S> signed_deviation(const SurfaceSamples<S>& samples, const Aabb
         // When the sample lies (nearly) on the normal line of the closest face (straight above or
         // below it, within 26 deg), the sample's side of the prepared solid decides the sign: it
         // stays right where the design has a feature thinner than the distance (a fin standing in
-        // uncut stock), across which the design's own normal points sideways.
+        // uncut stock), across which the design's own normal points sideways. Otherwise the closest
+        // point is on an edge or a corner of the prepared surface, off to the side, and which side of
+        // the design it lies on says nothing about the material at the sample: the sample's side of
+        // the prepared solid is asked of rays instead (`inside_prepared`).
+        const Vec3<S> pP = X_PD * p;
         const auto& t = prepared.triangle(leaf_of[static_cast<std::size_t>(cp.face)]);
         const Vec3<S> nP = (t.b - t.a).cross(t.c - t.a);
         const S nn = nP.norm();
-        if (nn > 0) {
-          const S along = nP.dot(Vec3<S>(X_PD * p) - cp.point) / nn;
-          if (std::abs(along) >= S(0.9) * dist) side = -along;
-        }
+        const S along = nn > 0 ? nP.dot(pP - cp.point) / nn : S(0);
+        if (nn > 0 && std::abs(along) >= S(0.9) * dist)
+          side = -along;
+        else if (dist > opt.side_by_rays_beyond_mm)
+          side = detail::inside_prepared(prepared, leaf_of, pP, Vec3<S>(X_PD.linear() * nD)) ? S(1) : S(-1);
       }
       out.signed_mm[s] = side < 0 ? -dist : dist;
       if (!(dist <= opt.max_distance_mm)) out.used[s] = 0;
