@@ -231,17 +231,29 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
     if (!outward) return done("outward", "no outward direction: give it, or the arch, or both neighbours");
 
     stage = "plan";
-    // 3. Analysis and plan (as `toothprep plan` with --scan, --original and --neighbours).
+    // 3. Analysis and plan, as `toothprep plan --design` (with --scan, --original and --neighbours):
+    // the bur along the design's insertion axis, the handpiece's shank part of the bur, and the
+    // planner keeping it clear of the gate's own obstacles at the gate's bur clearance.
     const TriMesh<double> scan = c.rest_S.F.rows() > 0 ? concatenate(c.unprepared_S, c.rest_S) : c.unprepared_S;
     const TriMesh<double> neighbours = detail::concatenate_all(c.neighbours_S);
+    const auto hp = pose::default_handpiece();
     AnalysisInputs<double> ai;
     ai.tooth = c.kind;
     ai.outward_S = outward;
     ai.scan_S = &scan;
     ai.unprepared_S = &c.unprepared_S;
+    if (design_axis.squaredNorm() > 0) ai.tool_axis_S = design_axis;
     PlanOptions<double> po = opt.plan;
     po.threads = opt.threads;
-    auto pp = plan_preparation(design, ai, po);
+    po.shank = {hp.bur.shank_diameter_mm / 2, hp.bur.shank_exposed_length_mm};
+    po.obstacle_clearance_mm = opt.gate.bur_clearance_mm;
+    auto pp = analyse_preparation(design, ai, po);
+    std::optional<safety::SceneObstacles> ob;
+    if (pp.plan.reason.empty()) {
+      ob = case_obstacles(scan, c.unprepared_S, neighbours, pp.analysis.finishing_line.points, pp.inputs.X_ST);
+      pp.inputs.obstacles_S = ob->any ? &ob->obstacles.mesh : nullptr;
+    }
+    plan_analysed(design, pp, po);
     split(row.plan_s);
     if (!pp.plan.ok) return done("plan", "plan infeasible: " + pp.plan.reason);
     Toolpath<double>& tp = pp.plan.toolpath;
@@ -254,7 +266,6 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
     stage = "gate";
 
     // 4. Reachability on the nominal set-up (as the CLI without --registration).
-    const auto hp = pose::default_handpiece();
     const auto X_BH = pose::tool_poses_B(tp, safety::nominal_X_BS(tp.X_ST));
     const auto X_BF = pose::flange_poses<double>(X_BH, hp.X_HF);
     std::vector<double> times;
@@ -264,8 +275,7 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
     split(row.reach_s);
 
     // 5. The gate, on the CLI's obstacles.
-    const safety::SceneObstacles ob = case_obstacles(scan, c.unprepared_S, neighbours, pp.analysis.finishing_line.points, tp.X_ST);
-    row.target_rule = ob.target_rule;
+    row.target_rule = ob->target_rule;
     safety::PlanSafetyOptions gopt = opt.gate;
     gopt.threads = opt.threads;
     // The design and reachability checks do not depend on the obstacles: with stop_at_first_refusal a
@@ -282,7 +292,7 @@ inline SweepRow run_sweep_case(const SweepCase& c, const SweepOptions& opt = {})
         row.gate = std::move(pre);
       }
     }
-    if (!refused_before_clearance) row.gate = safety::plan_safety(design, tp, ob.any ? &ob.obstacles : nullptr, hp, &reach, gopt);
+    if (!refused_before_clearance) row.gate = safety::plan_safety(design, tp, ob->any ? &ob->obstacles : nullptr, hp, &reach, gopt);
     row.gated = true;
     row.accepted = row.gate.safe();
     for (auto [id, into] : {std::pair{safety::check_id::bur_clearance, &row.min_bur_clearance_mm},
