@@ -101,6 +101,39 @@ TEST(SpiralGuide, OffCentreEllipseAndCentreOutside) {
   EXPECT_THROW(spiral_guide_path(B, SpiralGuideOptions<double>{.step_over_mm = 0}), toothprep::InputError);
 }
 
+// The spiral's pole: the tooth axis when the occlusal loop holds it; otherwise a point of the loop's
+// own region, from which the spiral covers it. A circle of radius 2 about (4, 0) does not hold the
+// axis (0, 0): its centroid (4, 0) is taken. A C-shaped loop (an annulus of radii 2 and 3 about the
+// origin, open 60° on +x) holds neither the axis nor its centroid (both in the hole): the pole is a
+// point of the C itself, about 0.5 mm from its walls, and the spiral about it is planned.
+TEST(SpiralGuide, PoleInsideTheLoopWhenTheAxisIsNot) {
+  const auto disc = circle(200, 2.0, 1.0, 4.0, 0.0);
+  const auto c0 = spiral_centre(disc, Eigen::Vector2d(0, 0));
+  ASSERT_TRUE(c0);
+  EXPECT_NEAR((*c0 - Eigen::Vector2d(4, 0)).norm(), 0.0, 1e-3);
+  const auto kept = spiral_centre(disc, Eigen::Vector2d(4.5, 0.5));
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(*kept, Eigen::Vector2d(4.5, 0.5)) << "an axis inside the loop stays the pole";
+  const int n = 300;
+  MatX3<double> C(2 * n, 3);
+  for (int j = 0; j < n; ++j) {
+    const double t = kPi / 6 + (2 * kPi - kPi / 3) * j / (n - 1);
+    C.row(j) << 3 * std::cos(t), 3 * std::sin(t), 1;
+    const double u = kPi / 6 + (2 * kPi - kPi / 3) * (n - 1 - j) / (n - 1);
+    C.row(n + j) << 2 * std::cos(u), 2 * std::sin(u), 1;
+  }
+  const auto c1 = spiral_centre(C, Eigen::Vector2d(0, 0));
+  ASSERT_TRUE(c1);
+  const double r = c1->norm();
+  EXPECT_GT(r, 2.0);
+  EXPECT_LT(r, 3.0);
+  EXPECT_GT(std::abs(std::atan2(c1->y(), c1->x())), kPi / 6) << "the pole lies in the opening";
+  EXPECT_GT(planning::detail::distance_xy(C, *c1), 0.4);
+  const auto g = spiral_guide_path(C, SpiralGuideOptions<double>{.step_over_mm = 0.2, .centre = *c1});
+  EXPECT_TRUE(g.ok) << g.reason;
+  EXPECT_FALSE(spiral_centre(MatX3<double>(circle(2, 1.0, 0.0)), Eigen::Vector2d(0, 0))) << "no area";
+}
+
 TEST(SpiralGuide, Float) {
   MatX3<float> B = circle(120, 2.0, 0.0).cast<float>();
   const auto g = spiral_guide_path(B, SpiralGuideOptions<float>{});

@@ -76,7 +76,13 @@ OcclusalPlan<S> plan_occlusal(const RaySet<S>& rs, const MatX3<S>& top_axial, co
   SpiralGuideOptions<S> go;
   go.step_over_mm = opt.step_over_mm;
   go.spacing_mm = opt.spacing_mm;
-  go.centre = rs.centre;
+  // The spiral turns about the tooth axis, or about a point of the table when the table lies beside it.
+  const auto pole = spiral_centre(oa_loop_T, rs.centre);
+  if (!pole) {
+    out.reason = "occlusal: the occluso-axial loop encloses no area";
+    return out;
+  }
+  go.centre = *pole;
   go.start_angle_rad = rs.angle.front();
   go.outer_loop = true;
   auto guide = spiral_guide_path(oa_loop_T, go);

@@ -67,6 +67,44 @@ std::vector<SpiralPoint<S>> spiral_join_layers(const std::vector<MatX3<S>>& laye
   return out;
 }
 
+/// A pole for the spiral over the region enclosed by the closed loop B (#P×3, XY used): `preferred`
+/// (the tooth axis) when it lies inside B, else B's area centroid when that does, else the inside point
+/// farthest from B on a grid over B's box (the pole of inaccessibility, to within a grid cell). An
+/// occlusal table seen along a tilted insertion axis can lie beside the axis of the finishing line: the
+/// spiral then turns about a point of the table itself. nullopt when B encloses no area.
+template <class S>
+std::optional<Vec2<S>> spiral_centre(const MatX3<S>& B, const Vec2<S>& preferred, int grid = 64) {
+  using planning::detail::distance_xy;
+  using planning::detail::inside_xy;
+  if (B.rows() < 3) return std::nullopt;
+  const MatX3<double> P = B.template cast<double>();
+  const auto inside = [&](const Eigen::Vector2d& q) { return inside_xy(P, q) && distance_xy(P, q) > 1e-6; };
+  if (inside(preferred.template cast<double>())) return preferred;
+  double a2 = 0;
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Eigen::Vector2d u = P.row(i).head<2>().transpose(), v = P.row((i + 1) % P.rows()).head<2>().transpose();
+    const double cr = u.x() * v.y() - v.x() * u.y();
+    a2 += cr;
+    m += cr * (u + v);
+  }
+  if (std::abs(a2) < 1e-12) return std::nullopt;
+  const Eigen::Vector2d centroid = m / (3 * a2);
+  if (inside(centroid)) return centroid.template cast<S>();
+  const Eigen::Vector2d lo = P.colwise().minCoeff().head<2>().transpose(), hi = P.colwise().maxCoeff().head<2>().transpose();
+  std::optional<Eigen::Vector2d> best;
+  double best_d = 0;
+  for (int i = 0; i <= grid; ++i)
+    for (int j = 0; j <= grid; ++j) {
+      const Eigen::Vector2d q = lo + Eigen::Vector2d(double(i) / grid * (hi.x() - lo.x()), double(j) / grid * (hi.y() - lo.y()));
+      if (!inside_xy(P, q)) continue;
+      const double d = distance_xy(P, q);
+      if (d > best_d) best_d = d, best = q;
+    }
+  if (!best) return std::nullopt;
+  return best->template cast<S>();
+}
+
 template <class S>
 struct SpiralGuideOptions {
   S step_over_mm = S(0.1);     ///< largest radial distance between consecutive turns
