@@ -5,7 +5,7 @@
 // deviation (tests/arch/sweep.hpp). For each tooth, either the plan passes the gate — and then,
 // independently of the gate, the simulated bur removes 0 mm³ of the neighbours, and the gate's own
 // figures meet their thresholds — or the tooth is refused with a reason. No accepted plan may be
-// unsafe; a molar or premolar not yet planned is reported with the stage and the reason.
+// unsafe, and every molar and premolar of the real arches must plan.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -51,12 +51,13 @@ void expect_safe_if_accepted(const SweepRow& r, const safety::PlanSafetyOptions&
                                          << " mm inside the design";
 }
 
-/// Every molar and premolar should plan. Not all do yet (some designs leave the occlusal spiral no
-/// centre, some plans come within the clearance of a neighbour): each refusal is a safe one with its
-/// reason, asserted above, and is printed here as "NOT YET PLANNED" so the table shows what is left.
-void report_posterior_refusal(const SweepRow& r) {
-  if (is_posterior(r.kind) && !r.accepted)
-    std::cout << "NOT YET PLANNED: " << r.name << " (" << to_string(r.kind) << "), refused at " << r.stage << ": " << r.reason << std::endl;
+/// Every molar and premolar plans (the bar for the real arches); an incisor or canine may be
+/// refused, safely and with its reason, asserted above, and is printed as "REFUSED" so the table shows it.
+void expect_posterior_planned(const SweepRow& r) {
+  if (is_posterior(r.kind))
+    EXPECT_TRUE(r.accepted) << r.name << " (" << to_string(r.kind) << ") was refused at " << r.stage << ": " << r.reason;
+  else if (!r.accepted)
+    std::cout << "REFUSED: " << r.name << " (" << to_string(r.kind) << ") at " << r.stage << ": " << r.reason << std::endl;
 }
 
 /// The arch test's options: the sweep's, without simulating a plan the gate refused.
@@ -76,7 +77,7 @@ TEST_P(RealArchTooth, PlansSafelyOrIsRefused) {
   const SweepOptions opt = arch_options();
   const SweepRow r = run_sweep_case(c, opt);
   expect_safe_if_accepted(r, opt.gate);
-  report_posterior_refusal(r);
+  expect_posterior_planned(r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Fdi, RealArchTooth, testing::ValuesIn(real_arch_fdis()),
@@ -90,7 +91,7 @@ TEST_P(PhantomWholeTooth, PlansSafelyOrIsRefused) {
   const SweepOptions opt = arch_options();
   const SweepRow r = run_sweep_case(phantom_case(pc, whole_tooth_name(GetParam()), false), opt);
   expect_safe_if_accepted(r, opt.gate);
-  report_posterior_refusal(r);
+  expect_posterior_planned(r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, PhantomWholeTooth, testing::ValuesIn(whole_teeth()), [](const testing::TestParamInfo<WholeTooth>& i) {
