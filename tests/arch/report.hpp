@@ -99,8 +99,10 @@ inline std::string markdown_report(const std::vector<ReportSection>& sections, c
     << "   with its neighbours; phantom crowns use their true design instead;\n"
     << "2. **outward**: the arch curve's outward normal at the tooth (`arch_outward`) for arch teeth, the\n"
     << "   truth for phantoms;\n"
-    << "3. **analysis and plan**: `plan_preparation` (tool axis, finishing line, tooth frame, all stages),\n"
-    << "   then yaw framing (handpiece y outward);\n"
+    << "3. **analysis and plan**: `analyse_preparation` with the design's insertion axis as the bur axis\n"
+    << "   (finishing line, tooth frame, occluso-axial split), then `plan_analysed` with the handpiece's shank\n"
+    << "   as part of the bur and the gate's obstacles (step 7) kept at the gate's bur clearance, as\n"
+    << "   `toothprep plan --design` does; then yaw framing (handpiece y outward);\n"
     << "4. **reachability** of every pose by the UR3e on the nominal set-up of `toothprep plan` (the tooth\n"
     << "   400 mm in front of the base, 100 mm up);\n"
     << "5. **simulation**: tri-dexel material removal at " << detail::fmt(opt.simulation_resolution_mm, 2)
@@ -115,7 +117,9 @@ inline std::string markdown_report(const std::vector<ReportSection>& sections, c
     << " mm, design tolerance " << detail::fmt(g.design_tolerance_mm, 2) << " mm, at most " << g.max_points << " points.\n"
     << "   A row is *planned* only when every check passes (the CLI then writes program.script); otherwise it\n"
     << "   is *refused* with the blocking checks (ids as in plan.json).\n\n"
-    << "Steps 5 and 6 are independent of the gate: a planned row must also show 0 mm³ in the neighbours.\n"
+    << "Steps 5 and 6 are independent of the gate: a planned row must also show 0 mm³ in the neighbours and\n"
+    << "no design sample more than 0.1 mm under the simulated tooth away from the protection points, as\n"
+    << "`toothprep plan` requires before it keeps program.script (else the row is refused at *simulation*).\n"
     << (opt.stop_at_first_refusal
             ? "A plan refused by the design or reachability checks is not put through the clearance checks, and a\n"
               "refused plan is not simulated (\"—\"); `scripts/validation --full` computes every figure for every plan.\n"
