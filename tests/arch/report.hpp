@@ -28,7 +28,7 @@ inline std::string num(double v, int prec = 3) {
 /// The blocking checks in a few words each ("bur_clearance: 0.012 mm, needs >= 0.05 mm, 412 points").
 inline std::string short_reason(const SweepRow& r) {
   if (r.accepted) return "";
-  if (!r.gated) {
+  if (!r.gated || r.stage != "gate") {   // refused before the gate, or by the simulation after it passed
     std::string s = r.reason;
     if (s.size() > 200) s = s.substr(0, 197) + "...";
     return s;
