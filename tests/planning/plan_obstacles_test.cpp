@@ -10,22 +10,13 @@
 #include "planning/bur_oracle.hpp"
 #include "planning/plan_checks.hpp"
 #include "planning/test_meshes.hpp"
+#include "support/coarse_plan.hpp"
 #include "toothprep/phantom/make_phantom.hpp"
 #include "toothprep/planning.hpp"
 
 namespace {
 
 using namespace toothprep;
-
-PlanOptions<double> coarse_obstacle_options() {
-  PlanOptions<double> o;
-  o.rays.num_directions = 120;
-  o.axial.max_layer_step_mm = 0.3;
-  o.occlusal.step_over_mm = 0.3;
-  o.occlusal.transition_layers = 2;
-  o.prefinishing.depth_per_layer_mm = 1.0;
-  return o;
-}
 
 double obstacle_stock_top(const TriMesh<double>& unprepared_S, const Isometry3<double>& X_ST) {
   const Isometry3<double> X_TS = X_ST.inverse();
@@ -128,7 +119,7 @@ TEST_P(ObstaclePlan, TheBurKeepsTheClearanceAndNoMoveCutsTheStump) {
   if (is_posterior(kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
   in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
   in.obstacles_S = &obstacles;
-  const auto opt = coarse_obstacle_options();
+  const auto opt = test::coarse_plan_options();
   const auto res = plan_preparation(pc.prepared, in, opt);
   ASSERT_TRUE(res.ok) << what << ": " << res.reason;
   EXPECT_GT(res.diagnostics.obstacle_faces, 0) << what;
@@ -192,7 +183,7 @@ TEST(PlanObstacles, NoMoveReachesIntoTheDesign) {
     in.finishing_line_S = pc.finishing_line_S;
     if (is_posterior(kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
     in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
-    const auto opt = coarse_obstacle_options();
+    const auto opt = test::coarse_plan_options();
     const auto res = plan_preparation(pc.prepared, in, opt);
     ASSERT_TRUE(res.ok) << to_string(kind) << ": " << res.reason;
     const auto rep = check_with_oracle(res.toolpath, pc.prepared, nullptr, opt);
@@ -216,7 +207,7 @@ TEST(PlanObstacles, AnOverhangingNeighbourMakesNeighbourProtectionPoints) {
   in.finishing_line_S = mesh.V.topRows(180);
   in.occlusal_axial_loop_S = mesh.V.middleRows(22 * 180, 180);
   in.stock_top_z_T = 6.0;
-  auto opt = coarse_obstacle_options();
+  auto opt = test::coarse_plan_options();
   const auto plain = plan_preparation(mesh, in, opt);
   ASSERT_TRUE(plain.ok) << plain.reason;
   for (const auto& p : plain.toolpath.protection_points) EXPECT_EQ(p.cause, ProtectionCause::footprint);
@@ -259,7 +250,7 @@ TEST(PlanObstacles, AnObstacleOverTheAxisIsRefused) {
   in.stock_top_z_T = 6.0;
   const TriMesh<double> lid = test::box({-6, -6, 6.5}, {6, 6, 7.0});
   in.obstacles_S = &lid;
-  const auto res = plan_preparation(mesh, in, coarse_obstacle_options());
+  const auto res = plan_preparation(mesh, in, test::coarse_plan_options());
   EXPECT_FALSE(res.ok);
   EXPECT_NE(res.reason.find("obstacle"), std::string::npos) << res.reason;
 }
@@ -279,7 +270,7 @@ TEST(PlanObstacles, TheShankKeepsTheFluteOffAStraightWall) {
   in.finishing_line_S = mesh.V.topRows(120);
   in.occlusal_axial_loop_S = mesh.V.middleRows(32 * 120, 120);   // the wall's top rim at z = 6
   in.stock_top_z_T = 7.0;
-  auto opt = coarse_obstacle_options();
+  auto opt = test::coarse_plan_options();
   opt.prefinish = false;
   const auto res = plan_preparation(mesh, in, opt);
   ASSERT_TRUE(res.ok) << res.reason;
@@ -321,7 +312,7 @@ TEST(PlanObstacles, ADesignFarOutsideToothSizeOrAPathTooLargeIsRefused) {
     s.finishing_line_S *= scale;
     s.occlusal_axial_loop_S *= scale;
     s.X_ST.translation() *= scale;
-    const auto res = plan_preparation(m, s, coarse_obstacle_options());
+    const auto res = plan_preparation(m, s, test::coarse_plan_options());
     EXPECT_FALSE(res.ok) << scale;
     EXPECT_NE(res.reason.find(unit), std::string::npos) << res.reason;
     EXPECT_NE(res.reason.find("tooth size"), std::string::npos) << res.reason;
@@ -330,11 +321,11 @@ TEST(PlanObstacles, ADesignFarOutsideToothSizeOrAPathTooLargeIsRefused) {
     AnalysisInputs<double> ai;
     ai.tooth = ToothKind::premolar;
     ai.outward_S = pc.outward_S;
-    const auto pp = plan_preparation(m, ai, coarse_obstacle_options());
+    const auto pp = plan_preparation(m, ai, test::coarse_plan_options());
     EXPECT_FALSE(pp.plan.ok);
     EXPECT_NE(pp.plan.reason.find(unit), std::string::npos) << pp.plan.reason;
   }
-  auto opt = coarse_obstacle_options();
+  auto opt = test::coarse_plan_options();
   opt.max_points = 5000;
   const auto res = plan_preparation(pc.prepared, in, opt);
   EXPECT_FALSE(res.ok);
@@ -366,7 +357,7 @@ TEST(PlanObstacles, ThreadCountDoesNotChangeThePlan) {
   in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
   in.stock_top_z_T = obstacle_stock_top(pc.unprepared, pc.X_ST);
   in.obstacles_S = &obstacles;
-  auto opt = coarse_obstacle_options();
+  auto opt = test::coarse_plan_options();
   opt.threads = 1;
   const auto ref = plan_preparation(pc.prepared, in, opt);
   ASSERT_TRUE(ref.ok) << ref.reason;

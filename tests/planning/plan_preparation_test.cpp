@@ -7,23 +7,13 @@
 
 #include "planning/plan_checks.hpp"
 #include "planning/test_meshes.hpp"
+#include "support/coarse_plan.hpp"
 #include "toothprep/phantom/make_phantom.hpp"
 #include "toothprep/planning.hpp"
 
 namespace {
 
 using namespace toothprep;
-
-/// Coarse options for fast tests: fewer directions, thicker layers, wider step-over.
-PlanOptions<double> coarse() {
-  PlanOptions<double> o;
-  o.rays.num_directions = 120;
-  o.axial.max_layer_step_mm = 0.3;
-  o.occlusal.step_over_mm = 0.3;
-  o.occlusal.transition_layers = 2;
-  o.prefinishing.depth_per_layer_mm = 1.0;
-  return o;
-}
 
 double stock_top(const TriMesh<double>& unprepared_S, const Isometry3<double>& X_ST) {
   const Isometry3<double> X_TS = X_ST.inverse();
@@ -66,7 +56,7 @@ TEST(PlanPreparation, SyntheticMolarProtectionWhereTheShoulderIsNarrowerThanTheB
   in.finishing_line_S = mesh.V.topRows(180);
   in.occlusal_axial_loop_S = mesh.V.middleRows(22 * 180, 180);   // the bevel's upper rim at z = 4.4
   in.stock_top_z_T = 6.0;
-  const auto opt = coarse();
+  const auto opt = test::coarse_plan_options();
   const auto res = plan_preparation(mesh, in, opt);
   test::check_plan(res, mesh, in.finishing_line_S, 6.0, opt, "synthetic molar");
   ASSERT_TRUE(res.ok);
@@ -102,7 +92,7 @@ TEST(PlanPreparation, BallEndCutterOnTheSyntheticMolar) {
   in.tooth = ToothKind::molar;
   in.finishing_line_S = mesh.V.topRows(120);
   in.occlusal_axial_loop_S = mesh.V.middleRows(22 * 120, 120);
-  auto opt = coarse();
+  auto opt = test::coarse_plan_options();
   opt.cutter = parse_cutter_spec("ball:d=0.8,l=4");
   opt.prefinish = false;
   const auto res = plan_preparation(mesh, in, opt);
@@ -125,7 +115,7 @@ TEST_P(PhantomPlan, InvariantsHold) {
   }
   const auto pc = phantom::make_phantom(po);
   const auto in = inputs_from(pc);
-  const auto opt = coarse();
+  const auto opt = test::coarse_plan_options();
   const auto res = plan_preparation(pc.prepared, in, opt);
   test::check_plan(res, pc.prepared, pc.finishing_line_S, *in.stock_top_z_T, opt, name_of(po));
   ASSERT_TRUE(res.ok);
@@ -190,7 +180,7 @@ TEST(PlanPreparation, ThreadCountDoesNotChangeThePlan) {
     po.interproximal_gap_mm = 0.1;
     const auto pc = phantom::make_phantom(po);
     const auto in = inputs_from(pc);
-    auto opt = coarse();
+    auto opt = test::coarse_plan_options();
     opt.threads = 1;
     const auto ref = plan_preparation(pc.prepared, in, opt);
     ASSERT_TRUE(ref.ok) << ref.reason;
@@ -232,7 +222,7 @@ TEST(PlanPreparation, RunsTheAnalysisWhenGivenOnlyTheMeshes) {
   ai.tooth = ToothKind::premolar;
   ai.outward_S = pc.outward_S;
   ai.unprepared_S = &pc.unprepared;
-  const auto opt = coarse();
+  const auto opt = test::coarse_plan_options();
   const auto pp = plan_preparation(pc.prepared, ai, opt);
   ASSERT_TRUE(pp.plan.ok) << pp.plan.reason;
   EXPECT_LT(std::acos(std::min(1.0, pp.analysis.tooth_frame.X_ST.linear().col(2).dot(pc.insertion_axis_S))), 0.1);
@@ -252,7 +242,7 @@ TEST(PlanPreparation, AnalysisThenPlanIsTheSamePlan) {
   ai.tooth = ToothKind::premolar;
   ai.outward_S = pc.outward_S;
   ai.unprepared_S = &pc.unprepared;
-  const auto opt = coarse();
+  const auto opt = test::coarse_plan_options();
   const auto one = plan_preparation(pc.prepared, ai, opt);
   ASSERT_TRUE(one.plan.ok) << one.plan.reason;
   auto two = analyse_preparation(pc.prepared, ai, opt);
@@ -281,12 +271,12 @@ TEST(PlanPreparation, InfeasiblePlansReportAReason) {
   po.resolution_mm = 0.4;
   const auto pc = phantom::make_phantom(po);
   auto in = inputs_from(pc);
-  auto opt = coarse();
+  auto opt = test::coarse_plan_options();
   opt.cutter = parse_cutter_spec("flat:d=12");   // wider than the tooth: the offset vanishes
   const auto a = plan_preparation(pc.prepared, in, opt);
   EXPECT_FALSE(a.ok);
   EXPECT_NE(a.reason.find("vanishes"), std::string::npos) << a.reason;
-  opt = coarse();
+  opt = test::coarse_plan_options();
   in.occlusal_axial_loop_S.resize(0, 3);          // posterior without its occluso-axial loop
   const auto b = plan_preparation(pc.prepared, in, opt);
   EXPECT_FALSE(b.ok);
@@ -305,7 +295,7 @@ TEST(PlanPreparation, FilesOfARealPlan) {
   po.kind = ToothKind::incisor;
   po.resolution_mm = 0.4;
   const auto pc = phantom::make_phantom(po);
-  const auto res = plan_preparation(pc.prepared, inputs_from(pc), coarse());
+  const auto res = plan_preparation(pc.prepared, inputs_from(pc), test::coarse_plan_options());
   ASSERT_TRUE(res.ok) << res.reason;
   const auto dir = std::filesystem::temp_directory_path();
   const std::string js = (dir / "toothprep_planning_plan.json").string(), cs = (dir / "toothprep_planning_plan.csv").string();

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "toothprep/phantom/make_phantom.hpp"
+#include "support/coarse_plan.hpp"
 #include "toothprep/planning/plan_preparation.hpp"
 #include "toothprep/simulation.hpp"
 
@@ -64,12 +65,7 @@ TEST_P(PhantomKindTilt, SimulatedMatchesDesignAndSparesTheNeighbours) {
   for (const auto& n : pc.neighbours) obstacles = obstacles.F.rows() ? concatenate(obstacles, n) : n;
   if (pc.gingiva) obstacles = concatenate(obstacles, *pc.gingiva);
   ai.obstacles_S = &obstacles;
-  PlanOptions<double> o;
-  o.rays.num_directions = 120;
-  o.axial.max_layer_step_mm = 0.3;
-  o.occlusal.step_over_mm = 0.3;
-  o.occlusal.transition_layers = 2;
-  o.prefinishing.depth_per_layer_mm = 1.0;
+  PlanOptions<double> o = test::coarse_plan_options();
   const auto pp = plan_preparation(pc.prepared, ai, o);
   ASSERT_TRUE(pp.plan.ok) << pp.plan.reason;
   const auto& tp = pp.plan.toolpath;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "toothprep/phantom/make_phantom.hpp"
+#include "support/coarse_plan.hpp"
 #include "toothprep/planning/plan_preparation.hpp"
 #include "toothprep/simulation.hpp"
 
@@ -22,12 +23,7 @@ PlanResult<double> coarse_plan(const phantom::PhantomCase& pc) {
   for (Eigen::Index i = 0; i < pc.unprepared.V.rows(); ++i)
     zt = std::max(zt, (pc.X_ST.inverse() * Vec3<double>(pc.unprepared.V.row(i).transpose())).z());
   in.stock_top_z_T = zt;
-  PlanOptions<double> o;
-  o.rays.num_directions = 120;
-  o.axial.max_layer_step_mm = 0.3;
-  o.occlusal.step_over_mm = 0.3;
-  o.occlusal.transition_layers = 2;
-  o.prefinishing.depth_per_layer_mm = 1.0;
+  PlanOptions<double> o = test::coarse_plan_options();
   return plan_preparation(pc.prepared, in, o);
 }
 }  // namespace
