@@ -284,8 +284,9 @@ class PathBuilder {
   /// rounds. The local refinement keeps every touched point (a chord never cuts the design) and costs
   /// only the points of the gaps, not of the whole move. A gap still open after them (the touching
   /// position jumps: under an overhang, or from a bump onto the wall) is filled with points on the
-  /// straight line, not touched: where those cut the design they are not protection points, so the
-  /// gate's cutting-depth check sees them.
+  /// straight line, not touched: where those cut the design the gate's cutting-depth check sees them,
+  /// unless the move starts or ends at a protection point (its points are measured and recorded, as
+  /// every point of such a move is).
   std::optional<std::vector<PlannedPoint<S>>> interpolate(const Vec3<S>& p, const Vec3<S>& q, int layer, const Drop* drop, bool measure,
                                                           ProtectionCause move_cause, Segment seg) {
     const S tol = step_ * (S(1) + S(1e-9));
