@@ -77,8 +77,10 @@ if(TOOTHPREP_FUZZ)
   foreach(reader IN LISTS TOOTHPREP_FUZZ_READERS)
     set(main ${CMAKE_CURRENT_BINARY_DIR}/fuzz/${reader}_main.cpp)
     file(CONFIGURE OUTPUT ${main} CONTENT
-      "#include \"fuzz/fuzz_check.hpp\"\nextern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t* d, std::size_t n) { return toothprep_fuzz::${reader}(d, n); }\n")
-    add_executable(fuzz_${reader} fuzz/${reader}_fuzz.cpp ${main})
+      "#include \"fuzz/${reader}_fuzz.cpp\"\nextern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t* d, std::size_t n) { return toothprep_fuzz::${reader}(d, n); }\n")
+    # The harness is included, not listed: the unity build of test_fuzz marks the harness sources
+    # header-only in this directory, so a listed harness would not be compiled here.
+    add_executable(fuzz_${reader} ${main})
     target_include_directories(fuzz_${reader} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(fuzz_${reader} PRIVATE toothprep::core toothprep_warnings)
     if(TOOTHPREP_FUZZ_COVERAGE)
