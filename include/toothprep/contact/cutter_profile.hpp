@@ -20,6 +20,7 @@
 ///   h_t = rc(1 − sin a), r(h_t) = rc·cos a; above it r(h) = rc·cos a + (h − h_t)·tan a. R is unused.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -165,6 +166,72 @@ S cutter_tip_height_at_radius(const CutterSpec& c, S rho) {
     }
   }
   return inf;
+}
+
+namespace detail {
+/// Distance in the (ρ, h) half-plane from q to the closed convex polygon `poly` (counter-clockwise); 0 inside.
+template <class S, std::size_t N>
+S distance_to_convex_polygon(S qr, S qh, const std::array<std::array<S, 2>, N>& poly) {
+  bool inside = true;
+  S best = std::numeric_limits<S>::infinity();
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % N];
+    const S er = b[0] - a[0], eh = b[1] - a[1], pr = qr - a[0], ph = qh - a[1];
+    if (er * ph - eh * pr < 0) inside = false;
+    const S ee = er * er + eh * eh;
+    const S t = ee > 0 ? std::clamp((pr * er + ph * eh) / ee, S(0), S(1)) : S(0);
+    best = std::min(best, std::hypot(pr - t * er, ph - t * eh));
+  }
+  return inside ? S(0) : best;
+}
+
+/// Distance from (qr, qh) to the rectangle [0, w] × [h0, h1].
+template <class S>
+S distance_to_rectangle(S qr, S qh, S w, S h0, S h1) {
+  const S dr = std::max({S(0) - qr, qr - w, S(0)});
+  const S dh = std::max({h0 - qh, qh - h1, S(0)});
+  return std::hypot(dr, dh);
+}
+}  // namespace detail
+
+/// Euclidean distance from a point to the solid, 0 inside it; the point given by its distance from
+/// the axis rho (≥ 0) and its height h above the tip. Exact for every kind: the solid is a solid of
+/// revolution, so the 3D distance is the distance to its profile region in the (ρ, h) half-plane.
+/// flat, ball and bull: the cylinder above the corner height rc united with the half-disc swept by a
+/// disc of radius rc along the flat (0..R − rc at height rc); tapers: their profile polygon, united with
+/// the tip sphere for taper_round (the cone is tangent to it, so the union is the solid).
+template <class S>
+S cutter_distance(const CutterSpec& c, S rho, S h) {
+  rho = std::abs(rho);
+  const S L = S(c.flute_length_mm), R = S(c.radius_mm);
+  switch (c.kind) {
+    case CutterKind::flat:
+    case CutterKind::ball:
+    case CutterKind::bull: {
+      const S rc = S(detail::profile_corner(c));
+      const S d_cyl = detail::distance_to_rectangle(rho, h, R, rc, L);
+      if (h >= rc || rc <= 0) return d_cyl;
+      const S r_flat = R - rc;  // the corner circle's centre runs from (0, rc) to (r_flat, rc)
+      const S d_corner = std::max(S(0), std::hypot(std::max(S(0), rho - r_flat), rc - h) - rc);
+      return std::min(d_cyl, d_corner);
+    }
+    case CutterKind::taper_flat: {
+      const S R1 = R + L * std::tan(S(c.half_angle_rad));
+      const std::array<std::array<S, 2>, 4> poly{{{S(0), S(0)}, {R, S(0)}, {R1, L}, {S(0), L}}};
+      return detail::distance_to_convex_polygon(rho, h, poly);
+    }
+    case CutterKind::taper_round: {
+      const S rc = S(c.corner_radius_mm), a = S(c.half_angle_rad);
+      const S rt = rc * std::cos(a), ht = rc * (1 - std::sin(a));
+      const S R1 = rt + (L - ht) * std::tan(a);
+      const std::array<std::array<S, 2>, 4> poly{{{S(0), ht}, {rt, ht}, {R1, L}, {S(0), L}}};
+      const S d_cone = detail::distance_to_convex_polygon(rho, h, poly);
+      if (h >= ht) return d_cone;  // the sphere's part above ht lies in the cone (or above the flute)
+      return std::min(d_cone, std::max(S(0), std::hypot(rho, h - rc) - rc));
+    }
+  }
+  return std::numeric_limits<S>::infinity();
 }
 
 /// Whether a point p (tool frame: tip at the origin, axis +z) lies in the closed solid.
