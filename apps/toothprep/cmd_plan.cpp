@@ -45,6 +45,9 @@ Action add_plan(CLI::App& app, Context& ctx) {
   app.add_option("--max-points", d.safety.max_points, "gate: largest plan, points")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--margin-band", d.margin_band_mm, "the target tooth lower than this under its finishing line is an obstacle, mm")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--rest-tolerance", d.rest_tolerance_mm,
+                 "design surface the planned bur leaves more than this under material is reported as rest material, mm (in (0, 5])")
+      ->capture_default_str()->check(CLI::Range(1e-6, 5.0));
   app.add_flag("--allow-unsafe", a->allow_unsafe, "write toolpath.json/.csv of a plan the gate blocks, for study (never program.script; the exit code stays 3)");
   app.add_flag("--force", a->force, "replace a non-empty --out folder that an earlier plan wrote");
   return [&ctx, a] {

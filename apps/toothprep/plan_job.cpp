@@ -4,6 +4,8 @@
 
 #include "toothprep/pose/robot_spec.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -29,7 +31,7 @@ using safety::nominal_X_BS;
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
                   const std::vector<double>& clearance_mm, const nlohmann::json& summary, const DeviationTable* deviation,
-                  const std::vector<double>* design_deviation_mm) {
+                  const std::vector<double>* design_deviation_mm, const std::vector<double>* rest_mm) {
   ReportInput in;
   in.title = title;
   in.design_S = &design;
@@ -40,6 +42,9 @@ void write_report(const std::filesystem::path& dir, const std::string& title, co
   in.summary = summary;
   if (deviation) in.deviation = *deviation;
   if (design_deviation_mm) in.design_deviation_mm = *design_deviation_mm;
+  if (rest_mm) in.rest_mm = *rest_mm;
+  if (summary.contains("rest_material") && summary["rest_material"].is_object())
+    in.rest_tolerance_mm = summary["rest_material"].value("tolerance_mm", in.rest_tolerance_mm);
   const auto hp = pose::default_handpiece();
   in.handpiece_head_diameter_mm = hp.head.diameter_mm;
   in.handpiece_head_height_mm = hp.head.height_mm;
@@ -49,6 +54,75 @@ void write_report(const std::filesystem::path& dir, const std::string& title, co
   std::ofstream f(file, std::ios::binary);
   f << html;
   if (!f) throw IoError(file.string() + ": cannot write the report");
+}
+
+nlohmann::json rest_json(const RestMaterial<double>& rest, bool bounded_by_original) {
+  nlohmann::json regions = nlohmann::json::array();
+  constexpr std::size_t kListed = 20;  // the largest; the totals count every region
+  for (std::size_t i = 0; i < rest.regions.size() && i < kListed; ++i) {
+    const auto& r = rest.regions[i];
+    regions.push_back({{"max_mm", r.max_mm},
+                       {"mean_mm", r.mean_mm},
+                       {"area_mm2", r.area_mm2},
+                       {"vertices", r.vertices.size()},
+                       {"location", r.location},
+                       {"at", to_json(r.deepest_S)},
+                       {"cause", std::string(to_string(r.cause))},
+                       {"concave_radius_mm", r.concave_radius_mm},
+                       {"reason", r.reason}});
+  }
+  return {{"tolerance_mm", rest.tolerance_mm},
+          {"bounded_by_original", bounded_by_original},
+          {"design_area_mm2", rest.design_area_mm2},
+          {"area_mm2", rest.rest_area_mm2},
+          {"coverage", rest.coverage()},
+          {"max_mm", rest.max_mm},
+          {"regions_total", rest.regions.size()},
+          {"regions", regions},
+          {"per_vertex_file", "rest_material.csv"},
+          {"time_ms", rest.time_ms}};
+}
+
+void write_rest_csv(const std::filesystem::path& path, const TriMesh<double>& design, const std::vector<double>& residual_mm) {
+  std::ofstream f(path);
+  f << "vertex,x,y,z,residual_mm\n";
+  char line[160];
+  for (Eigen::Index v = 0; v < design.V.rows(); ++v) {
+    std::snprintf(line, sizeof line, "%lld,%.6f,%.6f,%.6f,%.5f\n", static_cast<long long>(v), design.V(v, 0), design.V(v, 1), design.V(v, 2),
+                  residual_mm[static_cast<std::size_t>(v)]);
+    f << line;
+  }
+  if (!f) throw IoError(path.string() + ": cannot write");
+}
+
+std::vector<double> read_rest_csv(const std::filesystem::path& path, std::size_t design_vertices) {
+  std::vector<double> out;
+  std::ifstream f(path);
+  if (!f) return out;
+  std::string line;
+  std::getline(f, line);
+  if (line.rfind("vertex,x,y,z,residual_mm", 0) != 0) throw IoError(path.string() + ": not a rest_material.csv (bad header)");
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    const auto comma = line.rfind(',');
+    char* end = nullptr;
+    const double r = comma == std::string::npos ? NAN : std::strtod(line.c_str() + comma + 1, &end);
+    if (!std::isfinite(r) || r < 0) throw IoError(path.string() + ": line " + std::to_string(out.size() + 2) + ": expected a residual >= 0 mm");
+    out.push_back(r);
+  }
+  if (out.size() != design_vertices)
+    throw IoError(path.string() + ": " + std::to_string(out.size()) + " residuals for a design of " + std::to_string(design_vertices) + " vertices");
+  return out;
+}
+
+/// The CLI summary's rest-material lines: the totals, then the three deepest regions.
+void print_rest(const Context& ctx, const RestMaterial<double>& rest) {
+  say(ctx, "  rest material: %zu region%s, %.2f mm2 of %.1f mm2 (%.1f %% of the design within %.2f mm), max %.3f mm\n", rest.regions.size(),
+      rest.regions.size() == 1 ? "" : "s", rest.rest_area_mm2, rest.design_area_mm2, 100 * rest.coverage(), rest.tolerance_mm, rest.max_mm);
+  for (std::size_t i = 0; i < rest.regions.size() && i < 3; ++i) {
+    const auto& r = rest.regions[i];
+    say(ctx, "    %.3f mm over %.2f mm2 at the %s: %s\n", r.max_mm, r.area_mm2, r.location.c_str(), r.reason.c_str());
+  }
 }
 
 PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
@@ -120,6 +194,13 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   cp.update(1);
   res.safe = res.safety.safe();
   res.clearance_mm = res.safety.clearance_mm;
+  // Rest material: what the planned bur leaves on the design, from the plan's envelope, bounded by the
+  // unprepared tooth when it is known.
+  RestMaterialOptions<double> ro;
+  ro.tolerance_mm = job.rest_tolerance_mm;
+  ro.threads = job.threads;
+  res.rest = job.original ? rest_material(job.prep, tp, *job.original, ro) : rest_material(job.prep, tp, ro);
+  write_rest_csv(dir / "rest_material.csv", job.prep, res.rest.residual_mm);
   const bool write_toolpath = res.safe || job.allow_unsafe;
 
   if (write_toolpath) {
@@ -159,7 +240,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   for (const auto& st : s.stages)
     if (st.points > 0) stages[std::string(to_string(st.segment))] = {{"points", st.points}, {"length_mm", st.length_mm}, {"time_s", st.time_s}};
   const auto& dg = plan.diagnostics;
-  nlohmann::json files = nlohmann::json::array({"plan.json", "report.html", "registration.txt", "design.stl"});
+  nlohmann::json files = nlohmann::json::array({"plan.json", "report.html", "registration.txt", "design.stl", "rest_material.csv"});
   if (!res.clearance_mm.empty()) files.push_back("clearance.csv");
   if (write_toolpath) files.insert(files.begin(), {"toolpath.json", "toolpath.csv"});
   if (res.safe) files.insert(files.begin(), "program.script");
@@ -198,6 +279,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"stages", stages},
                  {"protection_points", tp.protection_points.size()},
                  {"max_penetration_mm", dg.max_penetration_mm},
+                 {"rest_material", rest_json(res.rest, bool(job.original))},
                  {"warnings", dg.warnings},
                  {"input_warnings", job.input_warnings},
                  {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
@@ -227,7 +309,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
     if (!f) throw IoError((dir / "plan.json").string() + ": cannot write");
   }
   write_report(dir, "toothprep plan: " + job.prep_name, job.prep, job.scan ? &*job.scan : nullptr, nullptr, tp, res.clearance_mm,
-               res.summary, nullptr);
+               res.summary, nullptr, nullptr, &res.rest.residual_mm);
   out.commit();
 
   say(ctx, "plan for %s (%s), bur %s\n", job.prep_name.c_str(),
@@ -240,6 +322,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
       say(ctx, "  %-14s %8zu %12.1f %10.1f\n", std::string(to_string(st.segment)).c_str(), st.points, st.length_mm, st.time_s);
   say(ctx, "  %-14s %8zu %12.1f %10.1f   (%.1f min)\n", "total", tp.points.size(), s.length_mm, s.time_s, s.time_s / 60.0);
   say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
+  print_rest(ctx, res.rest);
   say(ctx, "  %s: %s%s\n", std::string(pose::model_name(robot)).c_str(), reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",
       nominal ? " (nominal registration)" : "");
   if (obstacles)

@@ -11,6 +11,7 @@
 #include "toothprep/core/tooth_kind.hpp"
 #include "toothprep/mesh/tri_mesh.hpp"
 #include "toothprep/planning/plan_preparation.hpp"
+#include "toothprep/planning/rest_material.hpp"
 #include "toothprep/safety/plan_safety.hpp"
 
 namespace toothprep::cli {
@@ -37,6 +38,7 @@ struct PlanJob {
   safety::PlanSafetyOptions safety;        ///< the gate's thresholds
   double margin_band_mm = 0.1;             ///< the target tooth more than this below its finishing line is an obstacle
   double footprint_margin_mm = 0.2;        ///< footprint crop (only when nothing else identifies the target in the scan)
+  double rest_tolerance_mm = 0.05;         ///< design left more than this under material is rest material
   bool allow_unsafe = false;               ///< a blocked plan still writes its toolpath files (never the program)
   bool force = false;                      ///< replace a non-empty --out folder written by an earlier plan
 };
@@ -47,9 +49,10 @@ struct PlanOutcome {
   bool safe = false;                       ///< every check passed: program.script was written
   nlohmann::json summary;
   std::vector<double> clearance_mm;
+  RestMaterial<double> rest;               ///< what the planned bur leaves on the design
 };
 
-/// Runs the job and writes DIR/{plan.json, report.html, registration.txt, clearance.csv, design.stl,
+/// Runs the job and writes DIR/{plan.json, report.html, registration.txt, clearance.csv, rest_material.csv, design.stl,
 /// scan.stl, original.stl, neighbours.stl} and, when every safety check passes, toolpath.json, toolpath.csv and
 /// program.script (toolpath files also with allow_unsafe; never the program of a blocked plan). The
 /// files are written into a temporary folder moved into place at the end. Throws Infeasible for a
@@ -60,6 +63,14 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job);
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
                   const std::vector<double>& clearance_mm, const nlohmann::json& summary, const struct DeviationTable* deviation,
-                  const std::vector<double>* design_deviation_mm = nullptr);
+                  const std::vector<double>* design_deviation_mm = nullptr, const std::vector<double>* rest_mm = nullptr);
+
+/// plan.json's "rest_material" object: totals and the largest regions.
+nlohmann::json rest_json(const RestMaterial<double>& rest, bool bounded_by_original);
+
+/// rest_material.csv: the residual per design vertex (vertex,x,y,z,residual_mm; scan frame, mm), and its reader
+/// (empty when the file is absent; IoError naming the file when it is malformed or does not fit the design).
+void write_rest_csv(const std::filesystem::path& path, const TriMesh<double>& design, const std::vector<double>& residual_mm);
+std::vector<double> read_rest_csv(const std::filesystem::path& path, std::size_t design_vertices);
 
 }  // namespace toothprep::cli

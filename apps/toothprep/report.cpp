@@ -245,6 +245,30 @@ std::string render_facts(const nlohmann::json& s) {
   return h.str();
 }
 
+/// Rest material (plan.json "rest_material"): the totals and a table of the deepest regions, with the
+/// legend of the 3D view's highlight when it is drawn.
+std::string render_rest(const nlohmann::json& s, bool drawn) {
+  if (!s.is_object() || !s.contains("rest_material") || !s["rest_material"].is_object()) return {};
+  const auto& r = s["rest_material"];
+  std::ostringstream h;
+  h << "<h2>Rest material</h2><p id='rest-summary'>Design surface the planned bur leaves more than "
+    << num_unit(r["tolerance_mm"], 2, "mm") << " under material (found from the plan's swept bur" << (r.value("bounded_by_original", false) ? ", bounded by the unprepared tooth" : "")
+    << "): " << num_unit(r["area_mm2"], 2, "mm²") << " of " << num_unit(r["design_area_mm2"], 1, "mm²") << " in "
+    << num_unit(r["regions_total"], 0, "") << " regions, deepest " << num_unit(r["max_mm"], 3, "mm") << "; "
+    << (r["coverage"].is_number() ? fmt(100 * r["coverage"].get<double>(), 1) : std::string("-")) << " % of the design within tolerance.";
+  if (drawn) h << " <span class='swatch' style='background:#ff00c8'></span>highlighted in the 3D view (brighter = deeper, saturating at 0.3 mm).";
+  h << "</p>\n";
+  if (!r.contains("regions") || !r["regions"].is_array() || r["regions"].empty()) return h.str();
+  h << "<table id='rest-regions'><tr><th>deepest</th><th>area</th><th>where</th><th>why</th></tr>";
+  for (const auto& g : r["regions"])
+    h << "<tr><td>" << num_unit(g["max_mm"], 3, "mm") << "</td><td>" << num_unit(g["area_mm2"], 2, "mm²") << "</td><td>" << esc(str_of(g, "location"))
+      << " " << vec_text(g["at"]) << "</td><td>" << esc(str_of(g, "reason")) << "</td></tr>";
+  h << "</table>\n";
+  if (r["regions_total"].is_number() && r["regions_total"].get<double>() > double(r["regions"].size()))
+    h << "<p>The " << r["regions"].size() << " deepest regions are listed; plan.json counts them all and rest_material.csv holds every vertex.</p>\n";
+  return h.str();
+}
+
 /// Per stage: points, length, time and feed (from the toolpath).
 std::string render_stages(const Toolpath<double>& P) {
   struct Acc {
@@ -390,6 +414,18 @@ std::string render_report(const ReportInput& in) {
     }
     scene["design_colours"] = base64(cols.data(), cols.size() * sizeof(float));
   }
+  // The rest material as a highlight on the design's own colour: magenta, brighter with depth.
+  const bool have_rest = in.design_S && !in.rest_mm.empty() && in.rest_mm.size() == static_cast<std::size_t>(in.design_S->V.rows());
+  if (have_rest) {
+    std::vector<float> cols;
+    cols.reserve(in.rest_mm.size() * 3);
+    for (double v : in.rest_mm) {
+      const float t = v > in.rest_tolerance_mm ? static_cast<float>(0.45 + 0.55 * std::min(1.0, v / 0.3)) : 0.f;
+      const float base[3] = {0xe8 / 255.f, 0xd8 / 255.f, 0xb0 / 255.f}, hi[3] = {1.f, 0.f, 0xc8 / 255.f};
+      for (int k = 0; k < 3; ++k) cols.push_back(base[k] + t * (hi[k] - base[k]));
+    }
+    scene["rest_colours"] = base64(cols.data(), cols.size() * sizeof(float));
+  }
 
   const nlohmann::json& S = in.summary;
   std::ostringstream h;
@@ -425,6 +461,7 @@ std::string render_report(const ReportInput& in) {
   h << render_warnings(S);
   h << "<h2>Plan</h2>" << render_facts(S);
   if (in.path) h << "<h3>Stages</h3>" << render_stages(*in.path);
+  h << render_rest(S, have_rest);
   if (in.deviation) {
     const auto& t = *in.deviation;
     auto rows = [&](const DeviationRows& r, bool paper) {
@@ -468,6 +505,7 @@ std::string render_report(const ReportInput& in) {
        "<label><input id='show-design' type='checkbox' checked> design</label> "
        "<label><input id='show-path' type='checkbox' checked> path</label> "
     << (have_map ? "<label><input id='show-deviation' type='checkbox' checked> deviation colours</label> " : "")
+    << (have_rest ? std::string("<label><input id='show-rest' type='checkbox'") + (have_map ? "" : " checked") + "> rest material</label> " : std::string())
     << (in.simulated_S ? "<label><input id='show-simulated' type='checkbox'> simulated tooth</label> " : "")
     << "&nbsp; Drag to rotate, wheel to zoom.</p>\n";
   h << "<h2>Feed profile</h2>" << svg_plot(feed, "time (min)", "feed (mm/s)", "Feed over time, coloured by stage (the paper's Fig. 7)");
@@ -523,6 +561,21 @@ std::string render_report(const ReportInput& in) {
     document.body.setAttribute('data-deviation-map', 'applied');
     document.body.setAttribute('data-deviation-vertices', String(design.geometry.getAttribute('color').count));
   }
+  // The rest material: a second set of vertex colours on the same geometry (shown unless the deviation map is).
+  var restMat = null, restColours = null;
+  if (design && data.rest_colours) {
+    restColours = new T.BufferAttribute(b64(data.rest_colours, Float32Array), 3);
+    restMat = new T.MeshPhongMaterial({vertexColors:true, side:T.DoubleSide, shininess:10});
+    if (!mapMat) { design.geometry.setAttribute('color', restColours); design.material = restMat; }
+    document.body.setAttribute('data-rest-map', 'applied');
+  }
+  var mapColours = design && mapMat ? design.geometry.getAttribute('color') : null;
+  function showColours(which){
+    if (!design) return;
+    if (which === 'deviation' && mapMat) { design.geometry.setAttribute('color', mapColours); design.material = mapMat; }
+    else if (which === 'rest' && restMat) { design.geometry.setAttribute('color', restColours); design.material = restMat; }
+    else design.material = plainMat;
+  }
   var pts = null, yaws = null, times = null;
   if (data.path && data.path.count > 1) {
     pts = b64(data.path.points, Float32Array); yaws = b64(data.path.yaws, Float32Array); times = b64(data.path.times, Float32Array);
@@ -566,7 +619,9 @@ std::string render_report(const ReportInput& in) {
   document.getElementById('show-design').addEventListener('change', function(e){ if (design) design.visible = e.target.checked; render(); });
   document.getElementById('show-path').addEventListener('change', function(e){ if (pts) { pathLine.visible = e.target.checked; hp.visible = e.target.checked; } render(); });
   var dv = document.getElementById('show-deviation');
-  if (dv) dv.addEventListener('change', function(e){ if (design && mapMat) design.material = e.target.checked ? mapMat : plainMat; render(); });
+  var rv = document.getElementById('show-rest');
+  if (dv) dv.addEventListener('change', function(e){ if (e.target.checked && rv) rv.checked = false; showColours(e.target.checked ? 'deviation' : 'none'); render(); });
+  if (rv) rv.addEventListener('change', function(e){ if (e.target.checked && dv) dv.checked = false; showColours(e.target.checked ? 'rest' : (dv && dv.checked ? 'deviation' : 'none')); render(); });
   var sv = document.getElementById('show-simulated');
   if (sv) sv.addEventListener('change', function(e){ if (simMesh) simMesh.visible = e.target.checked; render(); });
   placeHandpiece(0); render();

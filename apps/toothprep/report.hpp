@@ -45,6 +45,10 @@ struct ReportInput {
   /// colour map on the prepared tooth in the 3D view with its legend. Empty: no simulation yet.
   std::vector<double> design_deviation_mm;
   double deviation_range_mm = 0.3;              ///< colours saturate at ±range
+  /// Per design vertex: the rest material the plan leaves (mm, ≥ 0; planning/rest_material.hpp), drawn as
+  /// a highlight on the prepared tooth where it exceeds `rest_tolerance_mm`. Empty: not known.
+  std::vector<double> rest_mm;
+  double rest_tolerance_mm = 0.05;
   double handpiece_head_diameter_mm = 10.0, handpiece_head_height_mm = 12.0, bur_length_mm = 10.0;
   double handpiece_body_length_mm = 60.0;
 };

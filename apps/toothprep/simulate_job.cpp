@@ -13,6 +13,7 @@
 #include "plan_job.hpp"
 #include "safety_report.hpp"
 #include "toothprep/io.hpp"
+#include "toothprep/mesh/face_geometry.hpp"
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/simulation.hpp"
 
@@ -52,6 +53,21 @@ nlohmann::json verdict_json(const SimulateOutcome& o) {
 const char* const kSimulationFiles[] = {"simulated.stl", "deviation_map.ply", "deviation_map.ply.legend.txt", "simulation.json"};
 }  // namespace
 
+namespace {
+/// Share of the design's area (a third of each face per vertex) whose simulated deviation is at most `tol`.
+double simulated_coverage(const TriMesh<double>& design, const std::vector<double>& vertex_mm, double tol) {
+  const auto g = face_geometry(design);
+  double total = 0, within = 0;
+  for (Eigen::Index f = 0; f < design.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto v = static_cast<std::size_t>(design.F(f, k));
+      total += g.A(f) / 3;
+      if (v < vertex_mm.size() && vertex_mm[v] <= tol) within += g.A(f) / 3;
+    }
+  return total > 0 ? within / total : 1.0;
+}
+}  // namespace
+
 SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::path& dir, const SimulateOptions& opt) {
   namespace fs = std::filesystem;
   const double resolution_mm = opt.resolution_mm;
@@ -76,6 +92,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   const auto original = read_optional(dir / "original.stl", "original tooth");
   const auto neighbours = read_optional(dir / "neighbours.stl", "neighbouring teeth");
   const auto scan = read_optional(dir / "scan.stl", "scan");
+  const std::vector<double> rest_mm = read_rest_csv(dir / "rest_material.csv", static_cast<std::size_t>(design.V.rows()));
   std::vector<TriMesh<double>> nb;
   if (neighbours) nb.push_back(*neighbours);
 
@@ -206,6 +223,12 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   out.safe = true;
   for (const auto& c : out.verdict.checks) out.safe = out.safe && c.status != safety::CheckStatus::failed;
 
+  // The share of the design the simulated tooth meets within the rest-material tolerance (the plan's
+  // tolerance, 0.05 mm without one): the simulated counterpart of the plan's rest-material coverage.
+  double rest_tol = 0.05;
+  if (plan_json && plan_json->contains("rest_material") && (*plan_json)["rest_material"].is_object())
+    rest_tol = (*plan_json)["rest_material"].value("tolerance_mm", rest_tol);
+  const double coverage = simulated_coverage(design, map.vertex_mm, rest_tol);
   double max_mrr = 0;
   for (double r : rm.mrr_mm3_s) max_mrr = std::max(max_mrr, r);
   nlohmann::json removed = nlohmann::json::object();
@@ -230,6 +253,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
                  {"simulation_s", sim_s},
                  {"deviation_convention", rep.convention},
                  {"samples_used", rep.in_situ.stats.count},
+                 {"coverage", {{"tolerance_mm", rest_tol}, {"share_of_design", coverage}}},
                  {"deviation_mm", rows_json(out.table)},
                  {"deviation_mm_without_protection",
                   {{"label", ex.label}, {"samples", ex.samples}, {"exclude_radius_mm", exclude_r}, {"rows", rows_json(ex)}}},
@@ -263,6 +287,7 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
     report_summary["removed_mm3"] = rm.removed_total_mm3;
     report_summary["neighbour_intersection_mm3"] = rm.neighbour_intersection_mm3;
     report_summary["simulation_resolution_mm"] = resolution_mm;
+    report_summary["simulated_coverage"] = coverage;
     report_summary["simulation_safety"] = verdict_json(out);
   }
   // A 0.02 mm simulation has millions of triangles: the report shows it only when it stays light.
@@ -280,13 +305,14 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
     if (clearance.size() != tp.points.size()) clearance.clear();  // not this toolpath's: no plot rather than a wrong one
   }
   write_report(tmp, "toothprep plan and simulation: " + dir.string(), design, scan ? &*scan : nullptr, shown, tp, clearance, report_summary,
-               &out.table, &map.vertex_mm);
+               &out.table, &map.vertex_mm, rest_mm.empty() ? nullptr : &rest_mm);
   for (const char* f : kSimulationFiles) fs::rename(tmp / f, dir / f);
   fs::rename(tmp / "report.html", dir / "report.html");
 
   say(ctx, "simulated %s at %.3f mm in %.2f s: removed %.2f mm3; neighbour intersection %.4f mm3%s\n", dir.string().c_str(),
       resolution_mm, sim_s, rm.removed_total_mm3, rm.neighbour_intersection_mm3, rm.neighbours_checked ? "" : " (no neighbours given)");
   say(ctx, "predicted deviation (%s):\n%s", rep.convention.c_str(), format_deviation_table(out.table).c_str());
+  say(ctx, "coverage: %.1f %% of the design within %.2f mm of the simulated tooth\n", 100 * coverage, rest_tol);
   print_verdict(ctx, "simulation", out.verdict, out.safe);
   // A plan whose simulated preparation fails a check keeps no robot program (`plan` wrote it when its
   // own gate passed): run it again only after the cause is fixed and the plan made anew.

@@ -2,6 +2,7 @@
 #include "bindings.hpp"
 #include "planning_types.hpp"
 #include "toothprep/planning.hpp"
+#include "toothprep/planning/rest_material.hpp"
 #include "toothprep/planning/toolpath_io.hpp"
 #include "toothprep/pose/yaw_frame.hpp"
 
@@ -15,9 +16,68 @@ void fill_summary(PyPlan& p) {
   for (const auto& st : s.stages)
     if (st.points > 0) p.stage_time_s[std::string(to_string(st.segment))] = st.time_s;
 }
+py::dict rest_region_dict(const RestRegion<double>& r) {
+  py::dict d;
+  d["max_mm"] = r.max_mm;
+  d["mean_mm"] = r.mean_mm;
+  d["area_mm2"] = r.area_mm2;
+  d["vertices"] = vec_to_numpy(std::vector<std::int64_t>(r.vertices.begin(), r.vertices.end()));
+  d["location"] = r.location;
+  d["at"] = vec3(r.deepest_S);
+  d["cause"] = std::string(to_string(r.cause));
+  d["concave_radius_mm"] = r.concave_radius_mm;
+  d["reason"] = r.reason;
+  return d;
+}
+
+void bind_rest_material(py::module_& m) {
+  using RM = RestMaterial<double>;
+  py::class_<RM>(m, "RestMaterial",
+                 "The design surface a plan leaves under material (rest material), found from the plan's swept bur: a residual "
+                 "per design vertex and the regions above the tolerance, each placed and explained (docs/planning.md).")
+      .def_readonly("tolerance_mm", &RM::tolerance_mm, "residual above which a vertex is rest material, mm")
+      .def_property_readonly("residual_mm", [](const RM& r) { return vec_to_numpy(std::vector<double>(r.residual_mm)); },
+                             "(n,) thickness of tooth the plan leaves over each design vertex, mm (>= 0)")
+      .def_property_readonly("regions", [](const RM& r) {
+        py::list l;
+        for (const auto& g : r.regions) l.append(rest_region_dict(g));
+        return l;
+      }, "regions above the tolerance, deepest first: dicts with max_mm, mean_mm, area_mm2, vertices, location, at, cause, "
+         "concave_radius_mm, reason")
+      .def_readonly("area_mm2", &RM::rest_area_mm2, "area of every region, mm²")
+      .def_readonly("design_area_mm2", &RM::design_area_mm2, "area of the design, mm²")
+      .def_readonly("max_mm", &RM::max_mm, "largest residual, mm")
+      .def_property_readonly("coverage", &RM::coverage, "share of the design's area within the tolerance")
+      .def("__repr__", [](const RM& r) {
+        char b[160];
+        std::snprintf(b, sizeof b, "<RestMaterial %zu regions, %.2f mm2, max %.3f mm, coverage %.1f %%>", r.regions.size(), r.rest_area_mm2,
+                      r.max_mm, 100 * r.coverage());
+        return std::string(b);
+      });
+  m.def(
+      "rest_material",
+      [](const PyPlan& plan, const VArray& V, const FArray& F, std::optional<std::pair<VArray, FArray>> original, double tolerance_mm,
+         int threads) {
+        const MeshView<double> design = view_of(V, F);
+        std::optional<TriMesh<double>> orig_m;
+        if (original) orig_m = copy_mesh(original->first, original->second);
+        RestMaterialOptions<double> o;
+        o.tolerance_mm = tolerance_mm;
+        o.threads = threads_of(threads);
+        py::gil_scoped_release release;
+        return orig_m ? rest_material(design, plan.toolpath, *orig_m, o) : rest_material(design, plan.toolpath, o);
+      },
+      py::arg("plan"), py::arg("V"), py::arg("F"), py::kw_only(), py::arg("original") = py::none(), py::arg("tolerance_mm") = 0.05,
+      py::arg("threads") = 0,
+      "The rest material of `plan` over its design (V, F, scan frame, mm): per vertex the distance to the nearest point the "
+      "bur sweeps, bounded by `original` (the unprepared tooth, a (V, F) tuple) when given; the regions above `tolerance_mm` "
+      "with their area, depth, location and cause. `threads` 0 = all hardware threads, 1 = the calling thread. Raises "
+      "InputError for a tolerance <= 0 or an empty design.");
+}
 }  // namespace
 
 void bind_planning(py::module_& m) {
+  bind_rest_material(m);
   py::class_<PyPlan>(m, "Plan",
                      "A planned preparation: the 6-DOF toolpath (bur tip centres, the constant bur axis, the handpiece yaw "
                      "per point, feeds and times) and its summary. Scan frame, mm, s.")

@@ -118,3 +118,27 @@ def test_plan_safety_verdict_is_one_structured_result(molar):
     assert w.first <= w.at <= w.last < len(plan)
     np.testing.assert_allclose(w.tip_S, plan.points[w.at], atol=1e-9)
     assert "closer than 5.000 mm" in c.message
+
+
+def test_rest_material_of_a_plan(molar):
+    """Rest material from the plan's swept bur, bounded by the unprepared tooth: one residual per design
+    vertex, regions above the tolerance (every vertex of a region above it) with their area and cause."""
+    V, F = molar["prepared"]
+    plan = tp.plan(V, F, tooth="molar", outward=molar["outward"], original=molar["unprepared"])
+    rest = tp.rest_material(plan, V, F, original=molar["unprepared"])
+    r = rest.residual_mm
+    assert r.shape == (len(V),) and np.all(r >= 0)
+    assert rest.max_mm == pytest.approx(float(r.max()))
+    assert 0 <= rest.coverage <= 1
+    assert rest.area_mm2 == pytest.approx(sum(g["area_mm2"] for g in rest.regions))
+    for g in rest.regions:
+        assert g["max_mm"] > rest.tolerance_mm
+        assert np.all(r[g["vertices"]] > rest.tolerance_mm)
+        assert g["cause"] in ("protection", "undercut", "sharper_than_any_bur", "narrower_than_bur", "flat_end_on_slope",
+                              "between_passes")
+        assert g["reason"]
+    # A looser tolerance can only shrink the rest material.
+    loose = tp.rest_material(plan, V, F, original=molar["unprepared"], tolerance_mm=0.2)
+    assert loose.area_mm2 <= rest.area_mm2
+    with pytest.raises(ValueError):
+        tp.rest_material(plan, V, F, tolerance_mm=0.0)

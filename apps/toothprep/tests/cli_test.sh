@@ -77,9 +77,23 @@ check plan 0 "$exe" plan --prep "$work/case/prepared.stl" --scan "$work/case/sca
   --tooth molar --outward 0,1,0 --out "$work/plan" --json
 expect_text plan '"time_s"'
 expect_text plan '"safe": true'
-for f in toolpath.json toolpath.csv program.script report.html plan.json clearance.csv; do
+for f in toolpath.json toolpath.csv program.script report.html plan.json clearance.csv rest_material.csv; do
   [ -s "$work/plan/$f" ] || { echo "FAIL plan: $f missing"; fail=1; }
 done
+# Rest material: plan.json's totals agree with the per-vertex file.
+python3 - "$work/plan" <<'PY' || { echo "FAIL plan: rest material"; fail=1; }
+import csv, json, sys
+d = sys.argv[1]
+j = json.load(open(d + "/plan.json"))["rest_material"]
+r = [float(x["residual_mm"]) for x in csv.DictReader(open(d + "/rest_material.csv"))]
+assert abs(max(r) - j["max_mm"]) < 1e-4, (max(r), j["max_mm"])
+assert 0 <= j["coverage"] <= 1 and j["tolerance_mm"] == 0.05 and j["bounded_by_original"]
+assert len(j["regions"]) == min(20, j["regions_total"])
+assert all(g["max_mm"] > 0.05 and g["reason"] for g in j["regions"])
+print("ok   rest material (%d vertices, %d regions, max %.3f mm, coverage %.1f %%)" % (len(r), j["regions_total"], j["max_mm"], 100 * j["coverage"]))
+PY
+check rest_tolerance_zero 2 "$exe" plan --prep "$work/case/prepared.stl" --tooth molar --outward 0,1,0 --rest-tolerance 0 --out "$work/x"
+expect_text rest_tolerance_zero "--rest-tolerance"
 grep -q '"format_version": 1' "$work/plan/plan.json" || { echo "FAIL plan: plan.json has no format_version"; fail=1; }
 grep -q '"robot": "UR3e"' "$work/plan/plan.json" || { echo "FAIL plan: plan.json does not name the arm (UR3e by default)"; fail=1; }
 grep -q '"format_version": 1' "$work/case/truth.json" || { echo "FAIL phantom: truth.json has no format_version"; fail=1; }
@@ -264,6 +278,8 @@ else
   grep -q 'data-long-number=""' "$work/dom.html" || { echo "FAIL report: an unrounded number is shown: $(grep -o 'data-long-number="[^"]*"' "$work/dom.html")"; fail=1; }
   grep -q '>no data</text>' "$work/dom.html" && { echo "FAIL report: a plot says 'no data' after simulate"; fail=1; }
   grep -q 'id="stages"' "$work/dom.html" || { echo "FAIL report: no per-stage table"; fail=1; }
+  grep -q 'id="rest-summary"' "$work/dom.html" || { echo "FAIL report: no rest-material section"; fail=1; }
+  grep -q 'data-rest-map="applied"' "$work/dom.html" || { echo "FAIL report: no rest-material highlight in the 3D view"; fail=1; }
   grep -q 'data-banner="safe"' "$work/dom.html" && grep -q 'data-banner-colour="rgb(46, 125, 50)"' "$work/dom.html" \
     || { echo "FAIL report: the safe plan's report has no green banner"; fail=1; }
   # The blocked plan's report shows a red banner naming the failed checks.
