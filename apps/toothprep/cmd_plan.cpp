@@ -10,6 +10,7 @@ namespace toothprep::cli {
 Action add_plan(CLI::App& app, Context& ctx) {
   struct Args {
     std::string design, prep, scan, original, neighbours, tooth, outward, bur = "flat:d=1.0,l=4.0", registration, handpiece, out, robot = "ur3e";
+    std::string feeds = "removal-rate";
     PlanJob defaults;
     bool allow_unsafe = false, force = false;
   };
@@ -45,6 +46,14 @@ Action add_plan(CLI::App& app, Context& ctx) {
   app.add_option("--max-points", d.safety.max_points, "gate: largest plan, points")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--margin-band", d.margin_band_mm, "the target tooth lower than this under its finishing line is an obstacle, mm")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--feeds", a->feeds,
+                 "removal-rate: each point's feed from the material it removes (needs --original), capped by its stage's paper feed, "
+                 "light cuts at the axial feed, and --max-removal-rate; staged: the paper's feed per stage")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"removal-rate", "staged"}));
+  app.add_option("--max-removal-rate", d.max_removal_rate_mm3_s, "the removal-rate cap of --feeds removal-rate, mm3/s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 100.0));
   app.add_option("--rest-tolerance", d.rest_tolerance_mm,
                  "design surface the planned bur leaves more than this under material is reported as rest material, mm (in (0, 5])")
       ->capture_default_str()->check(CLI::Range(1e-6, 5.0));
@@ -53,6 +62,7 @@ Action add_plan(CLI::App& app, Context& ctx) {
   return [&ctx, a] {
     PlanJob job = a->defaults;
     job.allow_unsafe = a->allow_unsafe;
+    job.removal_rate_feeds = a->feeds == "removal-rate";
     job.force = a->force;
     job.threads = ctx.threads;
     job.safety.threads = ctx.threads;

@@ -20,6 +20,8 @@
 #include "toothprep/pose.hpp"
 #include "toothprep/robot/urscript.hpp"
 #include "toothprep/safety.hpp"
+#include "toothprep/simulation/feed_schedule.hpp"
+#include "toothprep/simulation/simulate.hpp"
 #include "toothprep/version.hpp"
 
 namespace toothprep::cli {
@@ -115,6 +117,33 @@ std::vector<double> read_rest_csv(const std::filesystem::path& path, std::size_t
   return out;
 }
 
+/// Feeds from the removal each point makes (simulation/feed_schedule.hpp): the plan swept through
+/// the original tooth at 0.05 mm, each point's feed the highest its stage cap, the light-cut feed and
+/// the removal-rate cap allow. Without the original the removal is unknown and the staged feeds stay.
+nlohmann::json schedule_plan_feeds(const PlanJob& job, Toolpath<double>& tp) {
+  if (!job.removal_rate_feeds) return {{"schedule", "staged"}, {"reason", "--feeds staged"}};
+  if (!job.original) return {{"schedule", "staged"}, {"reason", "no original tooth: the removal along the path is unknown"}};
+  simulation::SimulationOptions<double> so;
+  so.resolution_mm = 0.05;
+  so.threads = job.threads;
+  so.extract_surface = false;
+  const auto sim = simulation::simulate_preparation(tp, *job.original, {}, so);
+  simulation::FeedScheduleOptions<double> fo;
+  fo.rate_limit_mm3_s = job.max_removal_rate_mm3_s;
+  auto fs = simulation::schedule_feeds(tp, sim.removal, fo);
+  tp.points = std::move(fs.path.points);
+  return {{"schedule", "removal_rate"},
+          {"rate_limit_mm3_s", fs.rate_limit_mm3_s},
+          {"light_engagement_mm2", fo.light_engagement_mm2},
+          {"light_feed_mm_s", fo.light_feed_mm_s},
+          {"staged_time_s", fs.staged_time_s},
+          {"scheduled_time_s", fs.scheduled_time_s},
+          {"staged_max_rate_mm3_s", fs.staged_max_rate_mm3_s},
+          {"scheduled_max_rate_mm3_s", fs.scheduled_max_rate_mm3_s},
+          {"light_points", fs.light_points},
+          {"floored_points", fs.floored_points}};
+}
+
 /// The CLI summary's rest-material lines: the totals, then the three deepest regions.
 void print_rest(const Context& ctx, const RestMaterial<double>& rest) {
   say(ctx, "  rest material: %zu region%s, %.2f mm2 of %.1f mm2 (%.1f %% of the design within %.2f mm), max %.3f mm\n", rest.regions.size(),
@@ -170,6 +199,8 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
   if (!plan.ok) throw Infeasible(job.prep_name + ": " + plan.reason);
   Toolpath<double>& tp = plan.toolpath;
   pose::yaw_frame(tp);
+  res.feeds = schedule_plan_feeds(job, tp);
+  plan.summary = summarize(tp);
 
   // Robot side: registration, TCP, reachability along the path.
   const bool nominal = !job.registration_path;
@@ -280,6 +311,7 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
                  {"protection_points", tp.protection_points.size()},
                  {"max_penetration_mm", dg.max_penetration_mm},
                  {"rest_material", rest_json(res.rest, bool(job.original))},
+                 {"feeds", res.feeds},
                  {"warnings", dg.warnings},
                  {"input_warnings", job.input_warnings},
                  {"registration", nominal ? "nominal (no --registration given)" : *job.registration_path},
@@ -321,6 +353,12 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job) {
     if (st.points > 0)
       say(ctx, "  %-14s %8zu %12.1f %10.1f\n", std::string(to_string(st.segment)).c_str(), st.points, st.length_mm, st.time_s);
   say(ctx, "  %-14s %8zu %12.1f %10.1f   (%.1f min)\n", "total", tp.points.size(), s.length_mm, s.time_s, s.time_s / 60.0);
+  if (res.feeds.value("schedule", "") == "removal_rate")
+    say(ctx, "  feeds: by removal rate (cap %.2f mm3/s, light cuts <= %.2f mm2 at %.1f mm/s; the paper's staged feeds: %.1f min)\n",
+        res.feeds["rate_limit_mm3_s"].get<double>(), res.feeds["light_engagement_mm2"].get<double>(), res.feeds["light_feed_mm_s"].get<double>(),
+        res.feeds["staged_time_s"].get<double>() / 60.0);
+  else
+    say(ctx, "  feeds: the paper's staged feeds (%s)\n", res.feeds.value("reason", "").c_str());
   say(ctx, "  protection points: %zu (max penetration %.3f mm)\n", tp.protection_points.size(), dg.max_penetration_mm);
   print_rest(ctx, res.rest);
   say(ctx, "  %s: %s%s\n", std::string(pose::model_name(robot)).c_str(), reach.ok() ? "every pose reachable within limits" : "NOT reachable everywhere",

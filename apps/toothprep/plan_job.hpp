@@ -39,6 +39,8 @@ struct PlanJob {
   double margin_band_mm = 0.1;             ///< the target tooth more than this below its finishing line is an obstacle
   double footprint_margin_mm = 0.2;        ///< footprint crop (only when nothing else identifies the target in the scan)
   double rest_tolerance_mm = 0.05;         ///< design left more than this under material is rest material
+  bool removal_rate_feeds = true;          ///< feeds from the simulated removal (needs the original); false: the paper's staged feeds
+  double max_removal_rate_mm3_s = 1.2;     ///< the removal-rate cap of the feed schedule
   bool allow_unsafe = false;               ///< a blocked plan still writes its toolpath files (never the program)
   bool force = false;                      ///< replace a non-empty --out folder written by an earlier plan
 };
@@ -50,6 +52,7 @@ struct PlanOutcome {
   nlohmann::json summary;
   std::vector<double> clearance_mm;
   RestMaterial<double> rest;               ///< what the planned bur leaves on the design
+  nlohmann::json feeds;                    ///< how the feeds were set (plan.json "feeds")
 };
 
 /// Runs the job and writes DIR/{plan.json, report.html, registration.txt, clearance.csv, rest_material.csv, design.stl,

@@ -91,6 +91,17 @@ assert 0 <= j["coverage"] <= 1 and j["tolerance_mm"] == 0.05 and j["bounded_by_o
 assert len(j["regions"]) == min(20, j["regions_total"])
 assert all(g["max_mm"] > 0.05 and g["reason"] for g in j["regions"])
 print("ok   rest material (%d vertices, %d regions, max %.3f mm, coverage %.1f %%)" % (len(r), j["regions_total"], j["max_mm"], 100 * j["coverage"]))
+# Feeds by removal rate: the plan's time is the scheduled one, below the staged one, and no point
+# removes faster than the cap; the toolpath's feeds never exceed the fastest cap (1.5 mm/s).
+p = json.load(open(d + "/plan.json"))
+f = p["feeds"]
+assert f["schedule"] == "removal_rate", f
+assert abs(f["scheduled_time_s"] - p["time_s"]) < 1e-6 * p["time_s"], (f, p["time_s"])
+assert f["scheduled_time_s"] < f["staged_time_s"] and f["light_points"] > 0
+assert f["scheduled_max_rate_mm3_s"] <= f["rate_limit_mm3_s"] * (1 + 1e-9) or f["floored_points"] > 0
+feeds = [float(x["feed_mm_s"]) for x in csv.DictReader(open(d + "/toolpath.csv"))]
+assert max(feeds) <= 1.5 + 1e-9 and min(feeds) > 0
+print("ok   feeds by removal rate (%.1f min instead of %.1f)" % (f["scheduled_time_s"] / 60, f["staged_time_s"] / 60))
 PY
 check rest_tolerance_zero 2 "$exe" plan --prep "$work/case/prepared.stl" --tooth molar --outward 0,1,0 --rest-tolerance 0 --out "$work/x"
 expect_text rest_tolerance_zero "--rest-tolerance"
