@@ -33,7 +33,8 @@ using safety::nominal_X_BS;
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
                   const std::vector<double>& clearance_mm, const nlohmann::json& summary, const DeviationTable* deviation,
-                  const std::vector<double>* design_deviation_mm, const std::vector<double>* rest_mm) {
+                  const std::vector<double>* design_deviation_mm, const std::vector<double>* rest_mm,
+                  const std::vector<double>* removal_rate_mm3_s) {
   ReportInput in;
   in.title = title;
   in.design_S = &design;
@@ -45,6 +46,7 @@ void write_report(const std::filesystem::path& dir, const std::string& title, co
   if (deviation) in.deviation = *deviation;
   if (design_deviation_mm) in.design_deviation_mm = *design_deviation_mm;
   if (rest_mm) in.rest_mm = *rest_mm;
+  if (removal_rate_mm3_s) in.removal_rate_mm3_s = *removal_rate_mm3_s;
   if (summary.contains("rest_material") && summary["rest_material"].is_object())
     in.rest_tolerance_mm = summary["rest_material"].value("tolerance_mm", in.rest_tolerance_mm);
   const auto hp = pose::default_handpiece();

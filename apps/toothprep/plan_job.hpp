@@ -66,7 +66,8 @@ PlanOutcome run_plan(const Context& ctx, const PlanJob& job);
 void write_report(const std::filesystem::path& dir, const std::string& title, const TriMesh<double>& design,
                   const TriMesh<double>* scan, const TriMesh<double>* simulated, const Toolpath<double>& path,
                   const std::vector<double>& clearance_mm, const nlohmann::json& summary, const struct DeviationTable* deviation,
-                  const std::vector<double>* design_deviation_mm = nullptr, const std::vector<double>* rest_mm = nullptr);
+                  const std::vector<double>* design_deviation_mm = nullptr, const std::vector<double>* rest_mm = nullptr,
+                  const std::vector<double>* removal_rate_mm3_s = nullptr);
 
 /// plan.json's "rest_material" object: totals and the largest regions.
 nlohmann::json rest_json(const RestMaterial<double>& rest, bool bounded_by_original);

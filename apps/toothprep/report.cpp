@@ -360,7 +360,7 @@ std::string render_report(const ReportInput& in) {
   if (in.design_S) scene["design"] = mesh_json(*in.design_S);
   if (in.scan_S) scene["scan"] = mesh_json(*in.scan_S);
   if (in.simulated_S) scene["simulated"] = mesh_json(*in.simulated_S);
-  Series feed, clearance;
+  Series feed, clearance, rate;
   if (in.path) {
     const auto& P = *in.path;
     std::vector<float> pts, cols, yaws;
@@ -380,6 +380,11 @@ std::string render_report(const ReportInput& in) {
       feed.x.push_back(P.points[i].time_s / 60.0);
       feed.y.push_back(P.points[i].feed_mm_s);
       feed.colour.push_back(stage_colour(P.points[i].segment));
+      if (i < in.removal_rate_mm3_s.size()) {
+        rate.x.push_back(P.points[i].time_s / 60.0);
+        rate.y.push_back(in.removal_rate_mm3_s[i]);
+        rate.colour.push_back(stage_colour(P.points[i].segment));
+      }
       if (i < in.clearance_mm.size()) {
         clearance.x.push_back(P.points[i].time_s / 60.0);
         clearance.y.push_back(in.clearance_mm[i]);
@@ -509,6 +514,9 @@ std::string render_report(const ReportInput& in) {
     << (in.simulated_S ? "<label><input id='show-simulated' type='checkbox'> simulated tooth</label> " : "")
     << "&nbsp; Drag to rotate, wheel to zoom.</p>\n";
   h << "<h2>Feed profile</h2>" << svg_plot(feed, "time (min)", "feed (mm/s)", "Feed over time, coloured by stage (the paper's Fig. 7)");
+  if (!rate.x.empty())
+    h << "<h2 id='removal-rate'>Removal rate</h2>"
+      << svg_plot(rate, "time (min)", "removal rate (mm³/s)", "Simulated material removal rate at the planned feeds, over ±0.2 mm of path, coloured by stage");
   h << "<h2>Clearance profile</h2>"
     << svg_plot(clearance, "time (min)", "clearance (mm)", "Least distance of the bur and handpiece to the obstacles along the path (red: contact)");
   if (in.deviation) h << "<h2>Deviation histogram</h2>" << svg_histogram(*in.deviation);

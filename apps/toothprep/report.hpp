@@ -39,6 +39,7 @@ struct ReportInput {
   const TriMesh<double>* simulated_S = nullptr; ///< optional simulated prepared tooth
   const Toolpath<double>* path = nullptr;
   std::vector<double> clearance_mm;             ///< optional, per toolpath point: the gate's clearance to the obstacles, mm
+  std::vector<double> removal_rate_mm3_s;       ///< optional, per toolpath point: the simulated removal rate, mm³/s
   std::optional<DeviationTable> deviation;
   nlohmann::json summary;                       ///< plan.json (+ the simulation's keys): shown as rounded values with units
   /// Per design vertex: the predicted signed deviation (mm; + material left, - over-reduction), drawn as a

@@ -291,6 +291,7 @@ else
   grep -q 'id="stages"' "$work/dom.html" || { echo "FAIL report: no per-stage table"; fail=1; }
   grep -q 'id="rest-summary"' "$work/dom.html" || { echo "FAIL report: no rest-material section"; fail=1; }
   grep -q 'data-rest-map="applied"' "$work/dom.html" || { echo "FAIL report: no rest-material highlight in the 3D view"; fail=1; }
+  grep -q 'id="removal-rate"' "$work/dom.html" || { echo "FAIL report: no removal-rate plot after simulate"; fail=1; }
   grep -q 'data-banner="safe"' "$work/dom.html" && grep -q 'data-banner-colour="rgb(46, 125, 50)"' "$work/dom.html" \
     || { echo "FAIL report: the safe plan's report has no green banner"; fail=1; }
   # The blocked plan's report shows a red banner naming the failed checks.
