@@ -10,30 +10,14 @@
 using namespace toothprep;
 using namespace toothprep::simulation;
 
-namespace {
-// The planning tests' coarse density (120 directions, 0.3 mm layers and step-over), which keeps the
-// plan near 20k points; the simulation runs at 0.04 mm.
-PlanResult<double> coarse_plan(const phantom::PhantomCase& pc) {
-  PlanInputs<double> in;
-  in.tooth = pc.options.kind;
-  in.X_ST = pc.X_ST;
-  in.finishing_line_S = pc.finishing_line_S;
-  if (is_posterior(pc.options.kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
-  double zt = -1e300;
-  for (Eigen::Index i = 0; i < pc.unprepared.V.rows(); ++i)
-    zt = std::max(zt, (pc.X_ST.inverse() * Vec3<double>(pc.unprepared.V.row(i).transpose())).z());
-  in.stock_top_z_T = zt;
-  PlanOptions<double> o = test::coarse_plan_options();
-  return plan_preparation(pc.prepared, in, o);
-}
-}  // namespace
-
+// The planning tests' coarse density (120 directions, 0.3 mm layers and step-over) keeps the plan near
+// 20k points; the simulation runs at 0.04 mm.
 TEST(PhantomPlan, MolarSimulatedMatchesDesign) {
   phantom::PhantomOptions po;
   po.kind = ToothKind::molar;
   po.resolution_mm = 0.3;
   const auto pc = phantom::make_phantom(po);
-  const auto plan = coarse_plan(pc);
+  const auto plan = test::coarse_phantom_plan(pc);
   ASSERT_TRUE(plan.ok) << plan.reason;
   const auto& tp = plan.toolpath;
   const auto sim = simulate_preparation(tp, pc.unprepared, pc.neighbours, SimulationOptions<double>{.resolution_mm = 0.04});

@@ -14,30 +14,13 @@
 using namespace toothprep;
 using namespace toothprep::simulation;
 
-namespace {
-
-PlanResult<double> rest_case_plan(const phantom::PhantomCase& pc) {
-  PlanInputs<double> in;
-  in.tooth = pc.options.kind;
-  in.X_ST = pc.X_ST;
-  in.finishing_line_S = pc.finishing_line_S;
-  if (is_posterior(pc.options.kind)) in.occlusal_axial_loop_S = pc.occlusal_axial_edge_S;
-  double zt = -1e300;
-  for (Eigen::Index i = 0; i < pc.unprepared.V.rows(); ++i)
-    zt = std::max(zt, (pc.X_ST.inverse() * Vec3<double>(pc.unprepared.V.row(i).transpose())).z());
-  in.stock_top_z_T = zt;
-  return plan_preparation(pc.prepared, in, test::coarse_plan_options());
-}
-
-}  // namespace
-
 TEST(RestMaterialAgreement, PlanTimeResidualMatchesTheSimulatedOne) {
   phantom::PhantomOptions po;
   po.kind = ToothKind::molar;
   po.resolution_mm = 0.3;
   po.tilt_deg = 6;
   const auto pc = phantom::make_phantom(po);
-  const auto plan = rest_case_plan(pc);
+  const auto plan = test::coarse_phantom_plan(pc);
   ASSERT_TRUE(plan.ok) << plan.reason;
   const auto& tp = plan.toolpath;
   const auto rest = rest_material(pc.prepared, tp, pc.unprepared);
