@@ -436,7 +436,6 @@ void check_rest_options(const RestMaterialOptions<S>& opt) {
 
 }  // namespace detail
 
-
 /// Rest material of a plan over its design (both in the scan frame), bounded by the unprepared tooth
 /// `stock_S` when given (without it, every design vertex is taken to lie under material).
 template <TriangleMesh M, class S = mesh_scalar_t<M>>
