@@ -110,8 +110,9 @@ std::vector<double> read_rest_csv(const std::filesystem::path& path, std::size_t
     if (line.empty()) continue;
     const auto comma = line.rfind(',');
     char* end = nullptr;
-    const double r = comma == std::string::npos ? NAN : std::strtod(line.c_str() + comma + 1, &end);
-    if (!std::isfinite(r) || r < 0) throw IoError(path.string() + ": line " + std::to_string(out.size() + 2) + ": expected a residual >= 0 mm");
+    const char* field = comma == std::string::npos ? nullptr : line.c_str() + comma + 1;
+    const double r = field ? std::strtod(field, &end) : NAN;
+    if (!field || end == field || !std::isfinite(r) || r < 0) throw IoError(path.string() + ": line " + std::to_string(out.size() + 2) + ": expected a residual >= 0 mm");
     out.push_back(r);
   }
   if (out.size() != design_vertices)

@@ -516,7 +516,7 @@ std::string render_report(const ReportInput& in) {
   h << "<h2>Feed profile</h2>" << svg_plot(feed, "time (min)", "feed (mm/s)", "Feed over time, coloured by stage (the paper's Fig. 7)");
   if (!rate.x.empty())
     h << "<h2 id='removal-rate'>Removal rate</h2>"
-      << svg_plot(rate, "time (min)", "removal rate (mm³/s)", "Simulated material removal rate at the planned feeds, over ±0.2 mm of path, coloured by stage");
+      << svg_plot(rate, "time (min)", "removal rate (mm³/s)", "Simulated material removal rate at the planned feeds, over ±0.1 mm of path, coloured by stage");
   h << "<h2>Clearance profile</h2>"
     << svg_plot(clearance, "time (min)", "clearance (mm)", "Least distance of the bur and handpiece to the obstacles along the path (red: contact)");
   if (in.deviation) h << "<h2>Deviation histogram</h2>" << svg_histogram(*in.deviation);

@@ -66,25 +66,6 @@ double simulated_coverage(const TriMesh<double>& design, const std::vector<doubl
     }
   return total > 0 ? within / total : 1.0;
 }
-/// Removal rate per point over ±w of path: the volume removed over the window divided by its time
-/// (per-point volumes jump from dexel column to column).
-std::vector<double> smoothed_rate(const Toolpath<double>& tp, const std::vector<double>& removed_mm3, double w) {
-  const std::size_t n = tp.points.size();
-  std::vector<double> cl(n, 0.0), cv(n, 0.0), rate(n, 0.0);
-  for (std::size_t i = 1; i < n; ++i) {
-    cl[i] = cl[i - 1] + (tp.points[i].p_T - tp.points[i - 1].p_T).norm();
-    cv[i] = cv[i - 1] + (i < removed_mm3.size() ? removed_mm3[i] : 0.0);
-  }
-  std::size_t a = 0, b = 0;
-  for (std::size_t i = 1; i < n; ++i) {
-    while (a + 1 < i && cl[a + 1] < cl[i] - w) ++a;
-    b = std::max(b, i);
-    while (b + 1 < n && cl[b + 1] <= cl[i] + w) ++b;
-    const double dt = tp.points[b].time_s - tp.points[a].time_s;
-    rate[i] = dt > 0 ? (cv[b] - cv[a]) / dt : 0.0;
-  }
-  return rate;
-}
 }  // namespace
 
 SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::path& dir, const SimulateOptions& opt) {
@@ -311,7 +292,10 @@ SimulateOutcome simulate_plan_dir(const Context& ctx, const std::filesystem::pat
   }
   // A 0.02 mm simulation has millions of triangles: the report shows it only when it stays light.
   const TriMesh<double>* shown = prepared_S.F.rows() <= 400000 ? &prepared_S : nullptr;
-  const std::vector<double> rate = smoothed_rate(tp, rm.removed_mm3, 0.2);
+  // The removal rate at the plan's own feeds: the feed schedule's smoothed engagement (removal per mm of
+  // path over ±0.1 mm) times each point's feed.
+  std::vector<double> rate = simulation::schedule_feeds(tp, rm).engagement_mm2;
+  for (std::size_t i = 0; i < rate.size(); ++i) rate[i] *= tp.points[i].feed_mm_s;
   // The gate's clearance along the path, as plan wrote it (the report keeps its plot after simulate).
   if (fs::exists(dir / "clearance.csv")) {
     std::ifstream f(dir / "clearance.csv");

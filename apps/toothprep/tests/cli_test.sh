@@ -188,6 +188,11 @@ elif [ $rc = 3 ] && [ ! -e "$work/plan_real/program.script" ] && grep -q "FAILED
 else echo "FAIL plan_real: exit $rc, program.script $( [ -e "$work/plan_real/program.script" ] && echo present || echo absent)"; head -30 "$work/plan_real.log"; fail=1; fi
 expect_text plan_real "every pose reachable"
 check simulate_not_a_plan 1 "$exe" simulate --plan "$work/case"
+# A rest_material.csv that is not a list of residuals is refused, naming the file, before any work.
+cp -r "$work/plan" "$work/plan_badrest"
+printf 'vertex,x,y,z,residual_mm\n0,0,0,0,abc\n' > "$work/plan_badrest/rest_material.csv"
+check simulate_bad_rest 1 "$exe" simulate --plan "$work/plan_badrest"
+expect_text simulate_bad_rest "rest_material.csv: line 2"
 expect_text simulate_not_a_plan "toolpath.json"
 
 # Real anatomy: the lower first premolar FDI 34 between its neighbours 33 and 35 (bundled crowns). It
